@@ -1,1 +1,22 @@
+//! # tractrix
+//!
+//! Optimisation-based on-road path planning for articulated vehicles, after Oliveira,
+//! Ljungqvist, Lima and Wahlberg, "Optimization-Based On-Road Path Planning for Articulated
+//! Vehicles" (IFAC 2020). The conventions and file formats are those of `DESIGN.md`.
+//!
+//! Data flows one way through the modules:
+//! [`road`] (reference line, edges, projection) and [`vehicle`] (parameters, bodies) feed
+//! [`model`] (spatial kinematics and their Jacobians) and [`body`] (body points and their
+//! lateral offsets with gradients); [`ocp`] states the optimal-control problem on top of them;
+//! [`qp`] solves one convex QP behind the [`qp::QpBackend`] trait; [`sqp`] iterates those QPs
+//! to a plan; [`metrics`] and [`verify`] evaluate the returned plan independently;
+//! [`scenario`] reads and writes the TOML inputs, [`output`] the `path.csv` / `report.json`
+//! outputs and [`figures`] the SVG figures.
 
+pub mod body;
+pub mod error;
+pub mod model;
+pub mod road;
+pub mod vehicle;
+
+pub use error::{Error, Result};

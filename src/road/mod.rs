@@ -1,0 +1,367 @@
+//! Road geometry: a reference line of line / arc / clothoid pieces, the road edges around it,
+//! and the local projection of points onto it.
+//!
+//! Everything downstream (model, constraints, metrics) sees a road only through [`Road`]:
+//! `frame(s)`, `project_local`, `left_width(s)` / `right_width(s)` and the list of curvature
+//! joints. OpenDRIVE lanes and s-dependent widths enter through the same type.
+
+mod segment;
+mod widths;
+
+pub use segment::Segment;
+pub use widths::Widths;
+
+use std::f64::consts::PI;
+
+/// A point on the reference line with its tangent direction and curvature.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Cartesian position.
+    pub x: f64,
+    /// Cartesian position.
+    pub y: f64,
+    /// Heading of the tangent, rad.
+    pub theta: f64,
+    /// Signed curvature, positive turning left.
+    pub kappa: f64,
+}
+
+impl Frame {
+    /// Unit left normal.
+    pub fn normal(&self) -> [f64; 2] {
+        [-self.theta.sin(), self.theta.cos()]
+    }
+
+    /// Unit tangent.
+    pub fn tangent(&self) -> [f64; 2] {
+        [self.theta.cos(), self.theta.sin()]
+    }
+
+    /// The point at lateral offset `e` (positive left).
+    pub fn offset(&self, e: f64) -> [f64; 2] {
+        let n = self.normal();
+        [self.x + e * n[0], self.y + e * n[1]]
+    }
+}
+
+/// A segment description, as written in a scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SegmentSpec {
+    /// A straight line.
+    Line {
+        /// Arc length, m.
+        length: f64,
+    },
+    /// A circular arc of constant curvature.
+    Arc {
+        /// Arc length, m.
+        length: f64,
+        /// Signed curvature, 1/m.
+        curvature: f64,
+    },
+    /// A clothoid whose curvature varies linearly from start to end.
+    Clothoid {
+        /// Arc length, m.
+        length: f64,
+        /// Curvature at the start.
+        curvature_start: f64,
+        /// Curvature at the end.
+        curvature_end: f64,
+    },
+}
+
+impl SegmentSpec {
+    /// Arc length.
+    pub fn length(&self) -> f64 {
+        match *self {
+            SegmentSpec::Line { length }
+            | SegmentSpec::Arc { length, .. }
+            | SegmentSpec::Clothoid { length, .. } => length,
+        }
+    }
+
+    /// Curvature at the start and at the end.
+    pub fn curvatures(&self) -> (f64, f64) {
+        match *self {
+            SegmentSpec::Line { .. } => (0.0, 0.0),
+            SegmentSpec::Arc { curvature, .. } => (curvature, curvature),
+            SegmentSpec::Clothoid {
+                curvature_start,
+                curvature_end,
+                ..
+            } => (curvature_start, curvature_end),
+        }
+    }
+}
+
+/// The result of projecting a point onto the reference line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Projection {
+    /// Arc length of the foot point.
+    pub s: f64,
+    /// Signed lateral offset, positive left.
+    pub e: f64,
+    /// Frame at the foot point.
+    pub frame: Frame,
+}
+
+/// A chain of segments, continuous in position and heading, extended by straight tangent
+/// lines beyond both ends.
+#[derive(Debug, Clone)]
+pub struct ReferenceLine {
+    segments: Vec<Segment>,
+    length: f64,
+    start: Frame,
+    end: Frame,
+}
+
+impl ReferenceLine {
+    /// Chains the given segments from a start pose. Segments must have positive finite length
+    /// (callers validate; see `scenario`).
+    pub fn new(start: (f64, f64), heading: f64, specs: &[SegmentSpec]) -> ReferenceLine {
+        let mut segments = Vec::with_capacity(specs.len());
+        let mut pose = (start.0, start.1, heading);
+        let mut s0 = 0.0;
+        for spec in specs {
+            let (k0, k1) = spec.curvatures();
+            let seg = Segment::new(s0, spec.length(), pose, k0, k1);
+            let end = seg.end();
+            pose = (end.x, end.y, end.theta);
+            s0 += spec.length();
+            segments.push(seg);
+        }
+        Self::from_segments(segments)
+    }
+
+    /// Builds a line from already placed segments (e.g. fitted to OpenDRIVE lane centres).
+    /// Their `s0` must be consecutive.
+    pub fn from_segments(segments: Vec<Segment>) -> ReferenceLine {
+        assert!(!segments.is_empty(), "a reference line needs a segment");
+        let first = &segments[0];
+        let start = first.frame_at(0.0);
+        let last = segments.last().expect("non-empty");
+        let end = last.end();
+        let length = last.s0 + last.length - first.s0;
+        ReferenceLine {
+            segments,
+            length,
+            start,
+            end,
+        }
+    }
+
+    /// Total arc length.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// The pieces.
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    /// Index of the segment holding `s` (clamped to the first / last one).
+    pub fn segment_index(&self, s: f64) -> usize {
+        match self
+            .segments
+            .binary_search_by(|seg| seg.s0.partial_cmp(&s).unwrap_or(std::cmp::Ordering::Less))
+        {
+            Ok(i) => i,
+            Err(0) => 0,
+            Err(i) => i - 1,
+        }
+    }
+
+    /// The first arc length strictly greater than `s` where the curvature may jump: a
+    /// segment joint, or an end of the line where the tangent extensions begin;
+    /// `f64::INFINITY` past the end. Integrators split their steps there.
+    pub fn next_joint(&self, s: f64) -> f64 {
+        if s < 0.0 {
+            return 0.0;
+        }
+        if s >= self.length {
+            return f64::INFINITY;
+        }
+        let seg = &self.segments[self.segment_index(s)];
+        let end = seg.s0 + seg.length;
+        if end > s {
+            end
+        } else {
+            self.length
+        }
+    }
+
+    /// Curvature at `s` (zero on the extensions).
+    pub fn kappa(&self, s: f64) -> f64 {
+        if s < 0.0 || s > self.length {
+            return 0.0;
+        }
+        let seg = &self.segments[self.segment_index(s)];
+        seg.kappa(s - seg.s0)
+    }
+
+    /// Curvature at `s` of the piece that contains `inside`: integrators evaluate a
+    /// sub-interval that lies within one piece at its ends too, where `kappa(s)` would give
+    /// the neighbour's value.
+    pub fn kappa_on_piece(&self, s: f64, inside: f64) -> f64 {
+        if inside < 0.0 || inside > self.length {
+            return 0.0;
+        }
+        let seg = &self.segments[self.segment_index(inside)];
+        seg.kappa(s - seg.s0)
+    }
+
+    /// Frame at arc length `s`, on the tangent extensions outside `[0, length]`.
+    pub fn frame(&self, s: f64) -> Frame {
+        if s < 0.0 {
+            let f = self.start;
+            return Frame {
+                x: f.x + s * f.theta.cos(),
+                y: f.y + s * f.theta.sin(),
+                theta: f.theta,
+                kappa: 0.0,
+            };
+        }
+        if s > self.length {
+            let f = self.end;
+            let u = s - self.length;
+            return Frame {
+                x: f.x + u * f.theta.cos(),
+                y: f.y + u * f.theta.sin(),
+                theta: f.theta,
+                kappa: 0.0,
+            };
+        }
+        let seg = &self.segments[self.segment_index(s)];
+        seg.frame_at(s - seg.s0)
+    }
+
+    /// Local projection: the foot point nearest to `hint` where the segment from the reference
+    /// line to `p` is normal to it. Newton on `g(s) = (p - c(s)) . t(s)`, whose derivative is
+    /// `-(1 - e kappa)`, with steps limited so that the search cannot jump to another pass of a
+    /// self-overlapping line. Returns `None` when no foot point is found within `max_travel`
+    /// of the hint or the point lies beyond the centre of curvature (`1 - e kappa <= 0`).
+    pub fn project_local(&self, p: [f64; 2], hint: f64, max_travel: f64) -> Option<Projection> {
+        let mut s = hint;
+        for _ in 0..60 {
+            let f = self.frame(s);
+            let (dx, dy) = (p[0] - f.x, p[1] - f.y);
+            let t = f.tangent();
+            let n = f.normal();
+            let g = dx * t[0] + dy * t[1];
+            let e = dx * n[0] + dy * n[1];
+            let d = 1.0 - e * f.kappa;
+            if g.abs() < 1e-12 {
+                return (d > 0.0).then_some(Projection { s, e, frame: f });
+            }
+            // Where 1 - e kappa is small the Newton step is unreliable: move along the tangent.
+            let mut step = if d > 0.2 { g / d } else { g };
+            step = step.clamp(-2.0, 2.0);
+            s += step;
+            if (s - hint).abs() > max_travel {
+                return None;
+            }
+            if step.abs() < 1e-13 {
+                let f = self.frame(s);
+                let n = f.normal();
+                let e = (p[0] - f.x) * n[0] + (p[1] - f.y) * n[1];
+                return (1.0 - e * f.kappa > 0.0).then_some(Projection { s, e, frame: f });
+            }
+        }
+        None
+    }
+
+    /// Global projection: the foot point with the smallest |e| among local projections started
+    /// from hints every few metres. Used only where no hint exists (obstacle polygons).
+    pub fn project_global(&self, p: [f64; 2]) -> Option<Projection> {
+        let step = 2.0;
+        let n = (self.length / step).ceil() as usize;
+        let mut best: Option<Projection> = None;
+        for j in 0..=n + 20 {
+            let hint = -20.0 + j as f64 * step;
+            if let Some(pr) = self.project_local(p, hint, 3.0) {
+                let better = best.is_none_or(|b| pr.e.abs() < b.e.abs() - 1e-9);
+                if better {
+                    best = Some(pr);
+                }
+            }
+        }
+        best
+    }
+
+    /// Total turning (sum of |dtheta|) over the line, rad; used to describe roads.
+    pub fn total_turning(&self) -> f64 {
+        self.segments
+            .iter()
+            .map(|seg| 0.5 * (seg.k0.abs() + seg.k1.abs()) * seg.length)
+            .sum::<f64>()
+    }
+
+    /// Largest |curvature| on the line.
+    pub fn max_abs_kappa(&self) -> f64 {
+        self.segments
+            .iter()
+            .map(|seg| seg.k0.abs().max(seg.k1.abs()))
+            .fold(0.0, f64::max)
+    }
+}
+
+/// A road: reference line plus left / right edges.
+#[derive(Debug, Clone)]
+pub struct Road {
+    /// The reference line the vehicle is planned against.
+    pub line: ReferenceLine,
+    /// Distance from the reference line to the road edges.
+    pub widths: Widths,
+}
+
+impl Road {
+    /// A road from a reference line and widths.
+    pub fn new(line: ReferenceLine, widths: Widths) -> Road {
+        Road { line, widths }
+    }
+
+    /// Frame at `s`.
+    pub fn frame(&self, s: f64) -> Frame {
+        self.line.frame(s)
+    }
+
+    /// Length of the reference line.
+    pub fn length(&self) -> f64 {
+        self.line.length()
+    }
+
+    /// Distance from the reference line to the left edge at `s`.
+    pub fn left_width(&self, s: f64) -> f64 {
+        self.widths.left(s)
+    }
+
+    /// Distance from the reference line to the right edge at `s`.
+    pub fn right_width(&self, s: f64) -> f64 {
+        self.widths.right(s)
+    }
+
+    /// Sampled left and right edge polylines over `[s_a, s_b]`, for figures and geometric
+    /// checks.
+    pub fn edges(&self, s_a: f64, s_b: f64, step: f64) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        let n = ((s_b - s_a) / step).ceil().max(1.0) as usize;
+        let mut left = Vec::with_capacity(n + 1);
+        let mut right = Vec::with_capacity(n + 1);
+        for j in 0..=n {
+            let s = s_a + (s_b - s_a) * j as f64 / n as f64;
+            let f = self.frame(s);
+            left.push(f.offset(self.left_width(s)));
+            right.push(f.offset(-self.right_width(s)));
+        }
+        (left, right)
+    }
+}
+
+/// Wraps an angle to (-pi, pi].
+pub fn wrap_angle(a: f64) -> f64 {
+    let mut x = (a + PI).rem_euclid(2.0 * PI) - PI;
+    if x <= -PI {
+        x += 2.0 * PI;
+    }
+    x
+}

@@ -1,0 +1,153 @@
+//! One piece of a reference line: a clothoid whose curvature varies linearly with arc length.
+//!
+//! Lines (`k0 = k1 = 0`) and arcs (`k0 = k1`) are the special cases and are evaluated in closed
+//! form; a true clothoid is integrated with Gauss-Legendre quadrature from the nearest cached
+//! knot, which keeps every evaluation short (< 1 m of arc) and accurate to round-off.
+
+use super::Frame;
+
+/// Nodes and weights of 8-point Gauss-Legendre quadrature on [-1, 1].
+const GL_NODES: [f64; 8] = [
+    -0.960_289_856_497_536_3,
+    -0.796_666_477_413_626_7,
+    -0.525_532_409_916_329,
+    -0.183_434_642_495_649_8,
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+const GL_WEIGHTS: [f64; 8] = [
+    0.101_228_536_290_376_26,
+    0.222_381_034_453_374_47,
+    0.313_706_645_877_887_3,
+    0.362_683_783_378_362,
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_47,
+    0.101_228_536_290_376_26,
+];
+
+/// Spacing of the cached knots along a clothoid, metres. Short enough that the heading change
+/// over one knot interval stays small on any drivable curve, so one 8-point rule is exact to
+/// round-off.
+const KNOT_SPACING: f64 = 1.0;
+
+/// A reference-line piece with curvature `k0 + (k1 - k0) u / length` at local arc length `u`.
+#[derive(Debug, Clone)]
+pub struct Segment {
+    /// Arc length of the segment start along the whole reference line.
+    pub s0: f64,
+    /// Arc length of the segment, > 0.
+    pub length: f64,
+    /// Start pose.
+    pub x0: f64,
+    /// Start pose.
+    pub y0: f64,
+    /// Start heading, rad.
+    pub theta0: f64,
+    /// Curvature at the start.
+    pub k0: f64,
+    /// Curvature at the end.
+    pub k1: f64,
+    /// Poses at `u = j * KNOT_SPACING` (clothoids only).
+    knots: Vec<(f64, f64)>,
+}
+
+impl Segment {
+    /// A segment starting at the given pose. `length` must be positive and finite.
+    pub fn new(s0: f64, length: f64, start: (f64, f64, f64), k0: f64, k1: f64) -> Segment {
+        let mut seg = Segment {
+            s0,
+            length,
+            x0: start.0,
+            y0: start.1,
+            theta0: start.2,
+            k0,
+            k1,
+            knots: Vec::new(),
+        };
+        if seg.is_clothoid() {
+            let n = (length / KNOT_SPACING).ceil() as usize;
+            let mut knots = Vec::with_capacity(n + 1);
+            let (mut x, mut y) = (seg.x0, seg.y0);
+            knots.push((x, y));
+            for j in 0..n {
+                let a = j as f64 * KNOT_SPACING;
+                let b = ((j + 1) as f64 * KNOT_SPACING).min(length);
+                let (dx, dy) = seg.integrate(a, b);
+                x += dx;
+                y += dy;
+                knots.push((x, y));
+            }
+            seg.knots = knots;
+        }
+        seg
+    }
+
+    fn is_clothoid(&self) -> bool {
+        self.k0 != self.k1
+    }
+
+    /// Rate of change of curvature, 1/m^2.
+    pub fn sharpness(&self) -> f64 {
+        (self.k1 - self.k0) / self.length
+    }
+
+    /// Heading at local arc length `u`.
+    pub fn theta(&self, u: f64) -> f64 {
+        self.theta0 + self.k0 * u + 0.5 * self.sharpness() * u * u
+    }
+
+    /// Curvature at local arc length `u`.
+    pub fn kappa(&self, u: f64) -> f64 {
+        self.k0 + self.sharpness() * u
+    }
+
+    /// Integral of the unit tangent over `[a, b]` (local arc lengths), by Gauss-Legendre.
+    fn integrate(&self, a: f64, b: f64) -> (f64, f64) {
+        let half = 0.5 * (b - a);
+        let mid = 0.5 * (a + b);
+        let (mut sx, mut sy) = (0.0, 0.0);
+        for (t, w) in GL_NODES.iter().zip(GL_WEIGHTS.iter()) {
+            let th = self.theta(mid + half * t);
+            sx += w * th.cos();
+            sy += w * th.sin();
+        }
+        (sx * half, sy * half)
+    }
+
+    /// Frame at local arc length `u` (not clamped: lines and arcs extend naturally).
+    pub fn frame_at(&self, u: f64) -> Frame {
+        let theta = self.theta(u);
+        let kappa = self.kappa(u);
+        let (x, y) = if self.is_clothoid() {
+            let j = ((u / KNOT_SPACING).floor().max(0.0) as usize).min(self.knots.len() - 1);
+            let a = j as f64 * KNOT_SPACING;
+            let (dx, dy) = self.integrate(a, u);
+            (self.knots[j].0 + dx, self.knots[j].1 + dy)
+        } else {
+            // A chord of length u*sinc(dtheta/2) in the direction of the mean heading: exact for
+            // arcs and stable as the curvature goes to zero.
+            let dth = self.k0 * u;
+            let chord = u * sinc(0.5 * dth);
+            let dir = self.theta0 + 0.5 * dth;
+            (self.x0 + chord * dir.cos(), self.y0 + chord * dir.sin())
+        };
+        Frame { x, y, theta, kappa }
+    }
+
+    /// Pose at the end of the segment.
+    pub fn end(&self) -> Frame {
+        self.frame_at(self.length)
+    }
+}
+
+/// sin(x)/x, accurate near zero.
+fn sinc(x: f64) -> f64 {
+    if x.abs() < 1e-4 {
+        1.0 - x * x / 6.0
+    } else {
+        x.sin() / x
+    }
+}
