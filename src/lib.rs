@@ -20,3 +20,9 @@ pub mod road;
 pub mod vehicle;
 
 pub use error::{Error, Result};
+pub mod metrics;
+pub mod ocp;
+pub mod plan;
+pub mod qp;
+pub mod scenario;
+pub mod sqp;

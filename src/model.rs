@@ -123,7 +123,11 @@ impl Model {
         kappa: f64,
     ) -> (State, StepJacobian) {
         let mut z = *z;
-        let mut jac: StepJacobian = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
+        let mut jac: StepJacobian = [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+        ];
         let end = s + ds;
         let mut a = s;
         while a < end {
@@ -154,7 +158,8 @@ impl Model {
                 for i in 0..3 {
                     z[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
                     for c in 0..4 {
-                        jac[i][c] += h / 6.0 * (d1[i][c] + 2.0 * d2[i][c] + 2.0 * d3[i][c] + d4[i][c]);
+                        jac[i][c] +=
+                            h / 6.0 * (d1[i][c] + 2.0 * d2[i][c] + 2.0 * d3[i][c] + d4[i][c]);
                     }
                 }
             }

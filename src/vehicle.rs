@@ -142,10 +142,7 @@ impl Vehicle {
     /// (rear axle for the tractor, trailer axle for the trailer): `(rear, front)`, rear <= 0.
     pub fn body_extent(&self, body: Body) -> (f64, f64) {
         match body {
-            Body::Tractor => (
-                -self.rear_overhang,
-                self.wheelbase + self.front_overhang,
-            ),
+            Body::Tractor => (-self.rear_overhang, self.wheelbase + self.front_overhang),
             Body::Trailer => (-self.trailer_rear_overhang, self.trailer_length),
         }
     }

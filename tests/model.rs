@@ -51,7 +51,11 @@ struct Cartesian {
 impl Cartesian {
     fn p1_after(&self, k: f64, l: f64) -> (f64, f64, f64) {
         if k.abs() < 1e-12 {
-            (self.x + l * self.th1.cos(), self.y + l * self.th1.sin(), self.th1)
+            (
+                self.x + l * self.th1.cos(),
+                self.y + l * self.th1.sin(),
+                self.th1,
+            )
         } else {
             let th = self.th1 + k * l;
             (
@@ -147,12 +151,17 @@ fn spatial_model_matches_cartesian_simulation_over_a_uturn() {
         let err = (fr.tractor.x - car.x)
             .hypot(fr.tractor.y - car.y)
             .max((fr.trailer.x - tx).hypot(fr.trailer.y - ty));
-        let herr = (fr.tractor.theta - car.th1).abs().max((fr.trailer.theta - car.th2).abs());
+        let herr = (fr.tractor.theta - car.th1)
+            .abs()
+            .max((fr.trailer.theta - car.th2).abs());
         assert!(herr < 1e-7, "heading error {herr} at s = {target}");
         worst = worst.max(err);
     }
     println!("worst position error over the U-turn: {worst:.3e} m");
-    assert!(worst < 1e-6, "spatial and Cartesian poses differ by {worst} m");
+    assert!(
+        worst < 1e-6,
+        "spatial and Cartesian poses differ by {worst} m"
+    );
 }
 
 #[test]

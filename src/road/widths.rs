@@ -62,7 +62,10 @@ fn interpolate(st: &[f64], v: &[f64], s: f64) -> f64 {
     if s >= st[last] {
         return v[last];
     }
-    let j = st.partition_point(|&x| x <= s).saturating_sub(1).min(last - 1);
+    let j = st
+        .partition_point(|&x| x <= s)
+        .saturating_sub(1)
+        .min(last - 1);
     let t = (s - st[j]) / (st[j + 1] - st[j]).max(1e-12);
     v[j] + t * (v[j + 1] - v[j])
 }

@@ -1,0 +1,280 @@
+//! The lateral corridor: for every arc length, the interval of lateral offsets that body points
+//! may occupy, after the road edges, the obstacles (each passed on one side) and the safety
+//! margin are taken into account.
+//!
+//! Obstacles are mapped into the road-aligned `(s, e)` plane by local projection of their
+//! densified outline. Each obstacle then raises the lower bound (passed on its left) or lowers
+//! the upper bound (passed on its right) over its `s` extent, dilated by the spacing of the
+//! body points so that a body side cannot slip past an obstacle corner between two of its
+//! points.
+
+use super::{Obstacle, Problem};
+use crate::road::Road;
+
+/// Side of an obstacle on which the vehicle passes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// The vehicle passes to the LEFT of the obstacle (the obstacle is on its right).
+    Left,
+    /// The vehicle passes to the RIGHT of the obstacle.
+    Right,
+}
+
+impl Side {
+    /// Name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+}
+
+/// What the corridor made of one obstacle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstacleInfo {
+    /// Arc-length extent of the obstacle.
+    pub s_min: f64,
+    /// Arc-length extent of the obstacle.
+    pub s_max: f64,
+    /// Smallest and largest lateral offset of the obstacle.
+    pub e_min: f64,
+    /// Largest lateral offset.
+    pub e_max: f64,
+    /// Side it is passed on.
+    pub side: Side,
+    /// Narrowest free gap between the obstacle and the road edge on that side, m.
+    pub gap: f64,
+}
+
+/// Bounds on a fine arc-length grid.
+#[derive(Debug, Clone)]
+pub struct Corridor {
+    s_lo: f64,
+    h: f64,
+    upper: Vec<f64>,
+    lower: Vec<f64>,
+    /// Which constraint sets each bound: `None` for the road edge, `Some(j)` for obstacle j.
+    upper_src: Vec<Option<usize>>,
+    lower_src: Vec<Option<usize>>,
+    /// Per-obstacle summary.
+    pub obstacles: Vec<ObstacleInfo>,
+    margin: f64,
+}
+
+/// Grid step of the corridor, m.
+const GRID: f64 = 0.05;
+
+impl Corridor {
+    /// Builds the corridor of a problem over the arc lengths its body points can reach.
+    pub fn new(problem: &Problem) -> Corridor {
+        let v = &problem.vehicle;
+        let behind = v.overall_length() + 10.0;
+        let ahead = v.wheelbase + v.front_overhang + 10.0;
+        let s_lo = problem.s0 - behind;
+        let s_hi = problem.s(problem.n) + ahead;
+        Self::build(
+            &problem.road,
+            &problem.obstacles,
+            s_lo,
+            s_hi,
+            problem.margin,
+            problem.point_spacing(),
+        )
+    }
+
+    /// Builds a corridor over `[s_lo, s_hi]`.
+    pub fn build(
+        road: &Road,
+        obstacles: &[Obstacle],
+        s_lo: f64,
+        s_hi: f64,
+        margin: f64,
+        dilation: f64,
+    ) -> Corridor {
+        let n = ((s_hi - s_lo) / GRID).ceil() as usize + 1;
+        let mut upper = Vec::with_capacity(n);
+        let mut lower = Vec::with_capacity(n);
+        for j in 0..n {
+            let s = s_lo + j as f64 * GRID;
+            upper.push(road.left_width(s));
+            lower.push(-road.right_width(s));
+        }
+        let mut upper_src = vec![None; n];
+        let mut lower_src = vec![None; n];
+        let mut infos = Vec::with_capacity(obstacles.len());
+        let w = (dilation / GRID).ceil() as usize;
+        for (idx, ob) in obstacles.iter().enumerate() {
+            let cols = obstacle_columns(road, &ob.polygon, s_lo, n);
+            let Some((j_min, j_max)) = cols.iter().enumerate().fold(None, |acc, (j, c)| {
+                c.map(|_| match acc {
+                    None => (j, j),
+                    Some((a, _)) => (a, j),
+                })
+                .or(acc)
+            }) else {
+                continue;
+            };
+            let mut gap_left = f64::INFINITY;
+            let mut gap_right = f64::INFINITY;
+            let (mut e_lo, mut e_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for (j, col) in cols.iter().enumerate().take(j_max + 1).skip(j_min) {
+                if let Some((a, b)) = *col {
+                    gap_left = gap_left.min(upper[j] - b);
+                    gap_right = gap_right.min(a - lower[j]);
+                    e_lo = e_lo.min(a);
+                    e_hi = e_hi.max(b);
+                }
+            }
+            let side = ob.pass.unwrap_or(if gap_left >= gap_right {
+                Side::Left
+            } else {
+                Side::Right
+            });
+            // Dilated application: bound at j is the extreme over the window [j - w, j + w].
+            let a0 = j_min.saturating_sub(w);
+            let a1 = (j_max + w).min(n - 1);
+            for j in a0..=a1 {
+                let lo = j.saturating_sub(w).max(j_min);
+                let hi = (j + w).min(j_max);
+                if lo > hi {
+                    continue;
+                }
+                match side {
+                    Side::Left => {
+                        let m = (lo..=hi)
+                            .filter_map(|k| cols[k].map(|c| c.1))
+                            .fold(f64::NEG_INFINITY, f64::max);
+                        if m > lower[j] {
+                            lower[j] = m;
+                            lower_src[j] = Some(idx);
+                        }
+                    }
+                    Side::Right => {
+                        let m = (lo..=hi)
+                            .filter_map(|k| cols[k].map(|c| c.0))
+                            .fold(f64::INFINITY, f64::min);
+                        if m < upper[j] {
+                            upper[j] = m;
+                            upper_src[j] = Some(idx);
+                        }
+                    }
+                }
+            }
+            infos.push(ObstacleInfo {
+                s_min: s_lo + j_min as f64 * GRID,
+                s_max: s_lo + j_max as f64 * GRID,
+                e_min: e_lo,
+                e_max: e_hi,
+                side,
+                gap: match side {
+                    Side::Left => gap_left,
+                    Side::Right => gap_right,
+                },
+            });
+        }
+        for u in upper.iter_mut() {
+            *u -= margin;
+        }
+        for l in lower.iter_mut() {
+            *l += margin;
+        }
+        Corridor {
+            s_lo,
+            h: GRID,
+            upper,
+            lower,
+            upper_src,
+            lower_src,
+            obstacles: infos,
+            margin,
+        }
+    }
+
+    /// `(lower, upper)` bounds for a point at arc length `s`, margin included: the more
+    /// restrictive of the two neighbouring grid values.
+    #[inline]
+    pub fn bounds(&self, s: f64) -> (f64, f64) {
+        let x = ((s - self.s_lo) / self.h).max(0.0);
+        let j = (x.floor() as usize).min(self.upper.len() - 1);
+        let j1 = (j + 1).min(self.upper.len() - 1);
+        (
+            self.lower[j].max(self.lower[j1]),
+            self.upper[j].min(self.upper[j1]),
+        )
+    }
+
+    /// The obstacle (index) that sets the (lower, upper) bound at `s`, if any.
+    pub fn sources(&self, s: f64) -> (Option<usize>, Option<usize>) {
+        let x = ((s - self.s_lo) / self.h).max(0.0);
+        let j = (x.round() as usize).min(self.upper.len() - 1);
+        (self.lower_src[j], self.upper_src[j])
+    }
+
+    /// The safety margin built into the bounds.
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+}
+
+/// For each grid column `s_lo + j GRID`, the interval of lateral offsets that the obstacle
+/// covers there, from its outline mapped to `(s, e)`.
+fn obstacle_columns(
+    road: &Road,
+    polygon: &[[f64; 2]],
+    s_lo: f64,
+    n: usize,
+) -> Vec<Option<(f64, f64)>> {
+    let mut cols = vec![None; n];
+    if polygon.len() < 3 {
+        return cols;
+    }
+    // Densify the outline so that the curved image of each edge is followed.
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    for k in 0..polygon.len() {
+        let a = polygon[k];
+        let b = polygon[(k + 1) % polygon.len()];
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let m = (len / 0.1).ceil().max(1.0) as usize;
+        for t in 0..m {
+            let u = t as f64 / m as f64;
+            pts.push([a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]);
+        }
+    }
+    let Some(first) = road.line.project_global(pts[0]) else {
+        return cols;
+    };
+    let mut se = Vec::with_capacity(pts.len());
+    let mut hint = first.s;
+    for p in &pts {
+        match road.line.project_local(*p, hint, 5.0) {
+            Some(pr) => {
+                hint = pr.s;
+                se.push((pr.s, pr.e));
+            }
+            None => return cols,
+        }
+    }
+    let m = se.len();
+    for k in 0..m {
+        let (sa, ea) = se[k];
+        let (sb, eb) = se[(k + 1) % m];
+        let (s0, s1) = if sa <= sb { (sa, sb) } else { (sb, sa) };
+        let j0 = ((s0 - s_lo) / GRID).ceil().max(0.0) as usize;
+        let j1 = (((s1 - s_lo) / GRID).floor().max(-1.0) + 1.0) as usize;
+        for (j, col) in cols.iter_mut().enumerate().take(j1.min(n)).skip(j0) {
+            let s = s_lo + j as f64 * GRID;
+            let t = if (sb - sa).abs() < 1e-12 {
+                0.5
+            } else {
+                (s - sa) / (sb - sa)
+            };
+            let e = ea + t * (eb - ea);
+            let (lo, hi) = col.unwrap_or((e, e));
+            *col = Some((lo.min(e), hi.max(e)));
+        }
+    }
+    // Columns strictly inside but crossed by no edge sample (thin slivers) keep None; the
+    // dilation covers them.
+    cols
+}

@@ -1,0 +1,160 @@
+//! The built-in scenarios, reconstructed from the paper's section 4.
+
+use super::{InitialSpec, ObstacleSpec, PlannerSpec, RoadSpec, Scenario, SegmentFile, VehicleSpec};
+use std::f64::consts::PI;
+
+/// Names and one-line descriptions of the built-in scenarios.
+pub const BUILTINS: [(&str, &str); 3] = [
+    (
+        "paper-uturn",
+        "scania-24m, 180-degree U-turn at curvature 0.065 between two 42.934 m lines (134.2 m), widths 10/10, ds 0.1, j3 K=0.45",
+    ),
+    (
+        "paper-roundabout",
+        "cebon-17m, 450-degree turn at curvature 0.056 between equal lines (245.8 m), widths 10/10, ds 0.2, j3 K=0.40",
+    ),
+    (
+        "paper-obstacles",
+        "scania-24m, the U-turn with two box obstacles (inside early, outside late), narrower road, ds 0.2, j3 K=0.45",
+    ),
+];
+
+/// The names of the built-in scenarios.
+pub fn builtin_names() -> Vec<&'static str> {
+    BUILTINS.iter().map(|b| b.0).collect()
+}
+
+fn preset(name: &str) -> VehicleSpec {
+    VehicleSpec {
+        preset: Some(name.to_string()),
+        ..VehicleSpec::default()
+    }
+}
+
+fn planner(objective: &str, k: f64, ds: f64) -> PlannerSpec {
+    PlannerSpec {
+        objective: objective.to_string(),
+        k,
+        ds,
+        horizon: None,
+        initial: InitialSpec::default(),
+        margin: None,
+    }
+}
+
+/// Length of each straight of the paper's U-turn.
+pub const UTURN_STRAIGHT: f64 = 42.934;
+/// Curvature of the paper's U-turn.
+pub const UTURN_CURVATURE: f64 = 0.065;
+
+fn uturn_segments() -> Vec<SegmentFile> {
+    vec![
+        SegmentFile::Line {
+            length: UTURN_STRAIGHT,
+        },
+        SegmentFile::Arc {
+            length: PI / UTURN_CURVATURE,
+            curvature: UTURN_CURVATURE,
+        },
+        SegmentFile::Line {
+            length: UTURN_STRAIGHT,
+        },
+    ]
+}
+
+/// A built-in scenario by name.
+pub fn builtin(name: &str) -> Option<Scenario> {
+    match name {
+        "paper-uturn" => Some(Scenario {
+            name: Some("paper-uturn".into()),
+            vehicle: preset("scania-24m"),
+            road: RoadSpec {
+                start: [0.0, 0.0],
+                heading: 0.0,
+                left_width: 10.0,
+                right_width: 10.0,
+                segments: uturn_segments(),
+            },
+            obstacles: vec![],
+            planner: planner("j3", 0.45, 0.1),
+        }),
+        "paper-roundabout" => {
+            let k = 0.056;
+            let arc = 2.5 * PI / k;
+            let line = 0.5 * (245.8 - arc);
+            Some(Scenario {
+                name: Some("paper-roundabout".into()),
+                vehicle: preset("cebon-17m"),
+                road: RoadSpec {
+                    start: [0.0, 0.0],
+                    heading: 0.0,
+                    left_width: 10.0,
+                    right_width: 10.0,
+                    segments: vec![
+                        SegmentFile::Line { length: line },
+                        SegmentFile::Arc {
+                            length: arc,
+                            curvature: k,
+                        },
+                        SegmentFile::Line { length: line },
+                    ],
+                },
+                obstacles: vec![],
+                planner: planner("j3", 0.40, 0.2),
+            })
+        }
+        "paper-obstacles" => {
+            // The U-turn turns left about the centre (L, R) with R = 1/0.065 = 15.38 m.
+            // Obstacle 1 sits on the inside (left) edge early in the turn, where an
+            // unobstructed plan's trailer cuts in; obstacle 2 on the outside (right) edge late
+            // in the turn, where the tractor swings out.
+            let r = 1.0 / UTURN_CURVATURE;
+            let (cx, cy) = (UTURN_STRAIGHT, r);
+            let box_at = |angle_deg: f64, e_in: f64, e_out: f64, half_len: f64| {
+                // Polygon spanning lateral offsets [e_in, e_out] (positive = left of the
+                // reference line) around the ray at `angle_deg` from the centre, measured
+                // from the start of the arc.
+                let a = (angle_deg - 90.0).to_radians();
+                let (ca, sa) = (a.cos(), a.sin());
+                let tangent = [-sa, ca];
+                let radial = [ca, sa];
+                let p = |e: f64, t: f64| {
+                    let rr = r - e;
+                    [
+                        cx + rr * radial[0] + t * tangent[0],
+                        cy + rr * radial[1] + t * tangent[1],
+                    ]
+                };
+                vec![
+                    p(e_in, -half_len),
+                    p(e_in, half_len),
+                    p(e_out, half_len),
+                    p(e_out, -half_len),
+                ]
+            };
+            Some(Scenario {
+                name: Some("paper-obstacles".into()),
+                vehicle: preset("scania-24m"),
+                road: RoadSpec {
+                    start: [0.0, 0.0],
+                    heading: 0.0,
+                    left_width: 8.0,
+                    right_width: 8.0,
+                    segments: uturn_segments(),
+                },
+                obstacles: vec![
+                    ObstacleSpec {
+                        polygon: box_at(40.0, 1.0, 8.5, 2.0),
+                        pass: None,
+                    },
+                    ObstacleSpec {
+                        polygon: box_at(150.0, -2.0, -8.5, 2.0),
+                        pass: None,
+                    },
+                ],
+                planner: planner("j3", 0.45, 0.2),
+            })
+        }
+        _ => None,
+    }
+}

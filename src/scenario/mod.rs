@@ -1,0 +1,578 @@
+//! Scenario files (DESIGN "Scenario file"): the TOML schema, its validation into a
+//! [`Problem`], and the built-in scenarios of the paper.
+//!
+//! Unknown fields are errors. Every validation error names the dotted field path and the
+//! offending value; TOML syntax and type errors carry the parser's line and column.
+
+mod builtin;
+
+pub use builtin::{builtin, builtin_names, BUILTINS};
+
+use crate::error::{Error, Result};
+use crate::ocp::{Objective, Obstacle, Problem, Side, DEFAULT_MARGIN};
+use crate::road::{ReferenceLine, Road, SegmentSpec, Widths};
+use crate::vehicle::{Vehicle, PRESETS};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Largest number of samples a plan may have (memory and time stay bounded).
+pub const MAX_SAMPLES: usize = 200_000;
+
+/// A scenario as written in TOML.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Optional name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The vehicle.
+    pub vehicle: VehicleSpec,
+    /// The road.
+    pub road: RoadSpec,
+    /// Obstacles.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Planner options.
+    #[serde(default)]
+    pub planner: PlannerSpec,
+}
+
+/// `[vehicle]`: a preset and optional overrides.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct VehicleSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheelbase: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub front_overhang: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rear_overhang: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hitch_offset: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trailer_length: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trailer_rear_overhang: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_curvature: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_curvature_rate: Option<f64>,
+}
+
+/// `[road]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoadSpec {
+    /// Cartesian start of the reference line.
+    #[serde(default)]
+    pub start: [f64; 2],
+    /// Start heading, rad.
+    #[serde(default)]
+    pub heading: f64,
+    /// Reference line to left edge, m.
+    pub left_width: f64,
+    /// Reference line to right edge, m.
+    pub right_width: f64,
+    /// The reference line's pieces.
+    pub segments: Vec<SegmentFile>,
+}
+
+/// One entry of `road.segments`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+#[allow(missing_docs)]
+pub enum SegmentFile {
+    Line {
+        length: f64,
+    },
+    Arc {
+        length: f64,
+        curvature: f64,
+    },
+    Clothoid {
+        length: f64,
+        curvature_start: f64,
+        curvature_end: f64,
+    },
+}
+
+impl SegmentFile {
+    fn spec(self) -> SegmentSpec {
+        match self {
+            SegmentFile::Line { length } => SegmentSpec::Line { length },
+            SegmentFile::Arc { length, curvature } => SegmentSpec::Arc { length, curvature },
+            SegmentFile::Clothoid {
+                length,
+                curvature_start,
+                curvature_end,
+            } => SegmentSpec::Clothoid {
+                length,
+                curvature_start,
+                curvature_end,
+            },
+        }
+    }
+}
+
+/// One `[[obstacles]]` entry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Cartesian polygon.
+    pub polygon: Vec<[f64; 2]>,
+    /// `"left"` or `"right"`: the side the vehicle passes it on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pass: Option<String>,
+}
+
+/// `[planner]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerSpec {
+    /// Objective name or alias.
+    #[serde(default = "default_objective")]
+    pub objective: String,
+    /// `K` of weighted-centering.
+    #[serde(default = "default_k")]
+    pub k: f64,
+    /// Sampling distance, m.
+    #[serde(default = "default_ds")]
+    pub ds: f64,
+    /// Planning horizon, m (default: the whole road).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<f64>,
+    /// Initial state and input.
+    #[serde(default)]
+    pub initial: InitialSpec,
+    /// Safety margin, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+}
+
+fn default_objective() -> String {
+    "j3".into()
+}
+fn default_k() -> f64 {
+    0.45
+}
+fn default_ds() -> f64 {
+    0.1
+}
+
+impl Default for PlannerSpec {
+    fn default() -> Self {
+        PlannerSpec {
+            objective: default_objective(),
+            k: default_k(),
+            ds: default_ds(),
+            horizon: None,
+            initial: InitialSpec::default(),
+            margin: None,
+        }
+    }
+}
+
+/// `planner.initial`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct InitialSpec {
+    #[serde(default)]
+    pub e_y: f64,
+    #[serde(default)]
+    pub e_psi: f64,
+    #[serde(default)]
+    pub beta: f64,
+    #[serde(default)]
+    pub kappa: f64,
+}
+
+impl Scenario {
+    /// Parses TOML; `origin` names the source in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Scenario> {
+        toml::from_str(text).map_err(|e| Error::Parse {
+            file: origin.to_string(),
+            message: describe_toml_error(text, &e),
+        })
+    }
+
+    /// Reads and parses a file.
+    pub fn from_file(path: &Path) -> Result<Scenario> {
+        let text =
+            std::fs::read_to_string(path).map_err(|e| Error::io(path.display().to_string(), e))?;
+        Self::from_toml(&text, &path.display().to_string())
+    }
+
+    /// TOML text of the scenario.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# could not serialise: {e}\n"))
+    }
+
+    /// The vehicle after preset and overrides, validated.
+    pub fn vehicle(&self) -> Result<Vehicle> {
+        let spec = &self.vehicle;
+        let mut v = match spec.preset.as_deref() {
+            Some(name) => Vehicle::preset(name).ok_or_else(|| {
+                Error::invalid(
+                    "vehicle.preset",
+                    format!("unknown preset \"{name}\" (known: {})", PRESETS.join(", ")),
+                )
+            })?,
+            None => {
+                let missing: Vec<&str> = [
+                    ("wheelbase", spec.wheelbase),
+                    ("front_overhang", spec.front_overhang),
+                    ("rear_overhang", spec.rear_overhang),
+                    ("hitch_offset", spec.hitch_offset),
+                    ("width", spec.width),
+                    ("trailer_length", spec.trailer_length),
+                    ("trailer_rear_overhang", spec.trailer_rear_overhang),
+                    ("max_curvature", spec.max_curvature),
+                    ("max_curvature_rate", spec.max_curvature_rate),
+                ]
+                .iter()
+                .filter(|(_, v)| v.is_none())
+                .map(|(n, _)| *n)
+                .collect();
+                if !missing.is_empty() {
+                    return Err(Error::invalid(
+                        "vehicle",
+                        format!(
+                            "without a preset every field is needed; missing: {}",
+                            missing.join(", ")
+                        ),
+                    ));
+                }
+                Vehicle::scania_24m()
+            }
+        };
+        let set = |dst: &mut f64, src: Option<f64>| {
+            if let Some(x) = src {
+                *dst = x;
+            }
+        };
+        set(&mut v.wheelbase, spec.wheelbase);
+        set(&mut v.front_overhang, spec.front_overhang);
+        set(&mut v.rear_overhang, spec.rear_overhang);
+        set(&mut v.hitch_offset, spec.hitch_offset);
+        set(&mut v.width, spec.width);
+        set(&mut v.trailer_length, spec.trailer_length);
+        set(&mut v.trailer_rear_overhang, spec.trailer_rear_overhang);
+        set(&mut v.max_curvature, spec.max_curvature);
+        set(&mut v.max_curvature_rate, spec.max_curvature_rate);
+        v.validate()?;
+        Ok(v)
+    }
+
+    /// The road, validated.
+    pub fn road(&self) -> Result<Road> {
+        let r = &self.road;
+        finite("road.start[0]", r.start[0])?;
+        finite("road.start[1]", r.start[1])?;
+        finite("road.heading", r.heading)?;
+        for (field, w) in [
+            ("road.left_width", r.left_width),
+            ("road.right_width", r.right_width),
+        ] {
+            if !w.is_finite() || w <= 0.0 {
+                return Err(Error::invalid(
+                    field,
+                    format!("must be a positive finite width, got {w}"),
+                ));
+            }
+        }
+        if r.segments.is_empty() {
+            return Err(Error::invalid(
+                "road.segments",
+                "needs at least one segment",
+            ));
+        }
+        let mut specs = Vec::with_capacity(r.segments.len());
+        let mut total = 0.0;
+        for (j, seg) in r.segments.iter().enumerate() {
+            let spec = seg.spec();
+            let len = spec.length();
+            if !len.is_finite() || len <= 0.0 {
+                return Err(Error::invalid(
+                    format!("road.segments[{j}].length"),
+                    format!("must be a positive finite length, got {len}"),
+                ));
+            }
+            let (k0, k1) = spec.curvatures();
+            for (name, k) in [("curvature", k0), ("curvature_end", k1)] {
+                if !k.is_finite() {
+                    return Err(Error::invalid(
+                        format!("road.segments[{j}].{name}"),
+                        format!("must be finite, got {k}"),
+                    ));
+                }
+            }
+            // The road-aligned frame is defined only inside the centre of curvature.
+            for k in [k0, k1] {
+                let inner = if k > 0.0 { r.left_width } else { r.right_width };
+                if k.abs() * inner >= 1.0 {
+                    let side = if k > 0.0 { "left_width" } else { "right_width" };
+                    return Err(Error::invalid(
+                        format!("road.segments[{j}]"),
+                        format!(
+                            "curvature {k} 1/m (radius {:.3} m) is tighter than the road's {side} {inner} m: the edge on the inside would pass through the centre of curvature (need |curvature| * width < 1)",
+                            1.0 / k.abs()
+                        ),
+                    ));
+                }
+            }
+            total += len;
+            specs.push(spec);
+        }
+        if !total.is_finite() {
+            return Err(Error::invalid(
+                "road.segments",
+                "total length is not finite",
+            ));
+        }
+        let line = ReferenceLine::new((r.start[0], r.start[1]), r.heading, &specs);
+        Ok(Road::new(
+            line,
+            Widths::Constant {
+                left: r.left_width,
+                right: r.right_width,
+            },
+        ))
+    }
+
+    /// The optimal-control problem, with command-line overrides applied by the caller
+    /// through `planner`.
+    pub fn problem(&self) -> Result<Problem> {
+        let vehicle = self.vehicle()?;
+        let road = self.road()?;
+        let pl = &self.planner;
+        let objective = Objective::parse(&pl.objective).ok_or_else(|| {
+            Error::invalid(
+                "planner.objective",
+                format!(
+                    "unknown objective \"{}\" (known: {})",
+                    pl.objective,
+                    Objective::ALL
+                        .iter()
+                        .map(|o| format!("{} / {}", o.name(), o.alias()))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })?;
+        if !pl.k.is_finite() || !(0.0..=1.0).contains(&pl.k) {
+            return Err(Error::invalid(
+                "planner.k",
+                format!("must lie in [0, 1], got {}", pl.k),
+            ));
+        }
+        if !pl.ds.is_finite() || pl.ds <= 0.0 {
+            return Err(Error::invalid(
+                "planner.ds",
+                format!("must be a positive finite distance, got {}", pl.ds),
+            ));
+        }
+        let length = road.length();
+        if pl.ds > length {
+            return Err(Error::invalid(
+                "planner.ds",
+                format!("{} m is longer than the road ({length:.3} m)", pl.ds),
+            ));
+        }
+        let horizon = match pl.horizon {
+            None => length,
+            Some(h) => {
+                if !h.is_finite() || h <= 0.0 {
+                    return Err(Error::invalid(
+                        "planner.horizon",
+                        format!("must be a positive finite distance, got {h}"),
+                    ));
+                }
+                if h > length + 1e-9 {
+                    return Err(Error::invalid(
+                        "planner.horizon",
+                        format!("{h} m is longer than the road ({length:.3} m)"),
+                    ));
+                }
+                h
+            }
+        };
+        let n_f = (horizon / pl.ds + 1e-9).floor();
+        if n_f > MAX_SAMPLES as f64 {
+            return Err(Error::invalid(
+                "planner.ds",
+                format!(
+                    "{} m over {horizon:.1} m gives {n_f:.0} samples; at most {MAX_SAMPLES} are allowed",
+                    pl.ds
+                ),
+            ));
+        }
+        let n = n_f as usize;
+        if n < 2 {
+            return Err(Error::invalid(
+                "planner.horizon",
+                format!(
+                    "horizon {horizon} m with ds {} m holds fewer than 2 intervals",
+                    pl.ds
+                ),
+            ));
+        }
+        let init = pl.initial;
+        for (name, x) in [
+            ("e_y", init.e_y),
+            ("e_psi", init.e_psi),
+            ("beta", init.beta),
+            ("kappa", init.kappa),
+        ] {
+            finite(&format!("planner.initial.{name}"), x)?;
+        }
+        if init.e_psi.abs() >= 1.2 {
+            return Err(Error::invalid(
+                "planner.initial.e_psi",
+                format!(
+                    "{} rad: the road-aligned model needs |e_psi| well below pi/2",
+                    init.e_psi
+                ),
+            ));
+        }
+        if init.beta.abs() >= 1.4 {
+            return Err(Error::invalid(
+                "planner.initial.beta",
+                format!(
+                    "{} rad: the joint angle must stay below 80 degrees",
+                    init.beta
+                ),
+            ));
+        }
+        if init.e_y >= road.left_width(0.0) || init.e_y <= -road.right_width(0.0) {
+            return Err(Error::invalid(
+                "planner.initial.e_y",
+                format!("{} m puts the tractor off the road", init.e_y),
+            ));
+        }
+        if init.kappa.abs() > vehicle.max_curvature {
+            return Err(Error::invalid(
+                "planner.initial.kappa",
+                format!(
+                    "|{}| exceeds vehicle.max_curvature {}",
+                    init.kappa, vehicle.max_curvature
+                ),
+            ));
+        }
+        let margin = pl.margin.unwrap_or(DEFAULT_MARGIN);
+        if !margin.is_finite() || !(0.0..=1.0).contains(&margin) {
+            return Err(Error::invalid(
+                "planner.margin",
+                format!("must lie in [0, 1] m, got {margin}"),
+            ));
+        }
+        let mut obstacles = Vec::with_capacity(self.obstacles.len());
+        for (j, ob) in self.obstacles.iter().enumerate() {
+            obstacles.push(validate_obstacle(j, ob, &road)?);
+        }
+        Ok(Problem {
+            road,
+            vehicle,
+            obstacles,
+            objective,
+            k: pl.k,
+            ds: pl.ds,
+            s0: 0.0,
+            n,
+            z0: [init.e_y, init.e_psi, init.beta],
+            kappa0: init.kappa,
+            margin,
+        })
+    }
+}
+
+fn finite(field: &str, x: f64) -> Result<()> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, format!("must be finite, got {x}")))
+    }
+}
+
+fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacle> {
+    let field = format!("obstacles[{j}].polygon");
+    if ob.polygon.len() < 3 {
+        return Err(Error::invalid(
+            field,
+            format!("needs at least 3 vertices, got {}", ob.polygon.len()),
+        ));
+    }
+    for (k, p) in ob.polygon.iter().enumerate() {
+        if !p[0].is_finite() || !p[1].is_finite() {
+            return Err(Error::invalid(
+                format!("obstacles[{j}].polygon[{k}]"),
+                format!("vertex must be finite, got [{}, {}]", p[0], p[1]),
+            ));
+        }
+    }
+    let poly = geo::Polygon::new(
+        geo::LineString::from(ob.polygon.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+        vec![],
+    );
+    use geo::Area;
+    if poly.unsigned_area() < 1e-6 {
+        return Err(Error::invalid(
+            field,
+            "is degenerate (zero area: collinear or repeated vertices)",
+        ));
+    }
+    use geo::Validation;
+    if let Err(why) = poly.check_validation() {
+        return Err(Error::invalid(
+            field,
+            format!("is not a simple polygon (self-intersecting or repeated points): {why}"),
+        ));
+    }
+    // Some part of the obstacle must lie on the road, or it constrains nothing.
+    let on_road = ob.polygon.iter().any(|p| {
+        road.line
+            .project_global(*p)
+            .is_some_and(|pr| pr.e <= road.left_width(pr.s) && pr.e >= -road.right_width(pr.s))
+    });
+    if !on_road {
+        return Err(Error::invalid(
+            field,
+            "lies entirely outside the road (no vertex between the road edges)",
+        ));
+    }
+    let pass = match ob.pass.as_deref() {
+        None => None,
+        Some("left") => Some(Side::Left),
+        Some("right") => Some(Side::Right),
+        Some(other) => {
+            return Err(Error::invalid(
+                format!("obstacles[{j}].pass"),
+                format!("must be \"left\" or \"right\", got \"{other}\""),
+            ))
+        }
+    };
+    Ok(Obstacle {
+        polygon: ob.polygon.clone(),
+        pass,
+    })
+}
+
+/// The TOML error with its line and column, and the offending line quoted.
+fn describe_toml_error(text: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().trim().to_string();
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.len() - before.rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
+            let src = text.lines().nth(line - 1).unwrap_or("").trim();
+            format!("line {line}, column {col}: {msg} (in `{src}`)")
+        }
+        None => msg,
+    }
+}

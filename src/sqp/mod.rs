@@ -1,0 +1,158 @@
+//! Sequential quadratic programming for the path-planning OCP.
+//!
+//! Each iteration linearises the exact rollout of the current curvature sequence (dynamics,
+//! trailer-axle and body-point offsets) and solves one sparse convex QP in the step
+//! `(dz_1..dz_N, dkappa_1..dkappa_{N-1})`: the objective is Gauss-Newton for the
+//! least-squares objectives and an epigraph for the L-infinity ones; body-point corridor
+//! constraints are elastic (an L1 penalty on slacks, so every QP is feasible); curvature
+//! limits, rate limits and a trust-region box on the curvature step are hard. The step is
+//! accepted on the ratio of actual to predicted reduction of the exact-penalty merit
+//! `J + mu * violation`, evaluated on the exact rollout of the new curvature sequence, and the
+//! trust region adapts. The iterate is therefore always a rollout: the returned plan is exact.
+
+mod assemble;
+mod settings;
+mod solution;
+
+pub use settings::Settings;
+pub use solution::{Solution, Status};
+
+use crate::ocp::{Evaluation, Evaluator, Problem};
+use crate::qp::{QpBackend, QpStatus};
+use assemble::QpWorkspace;
+use std::time::Instant;
+
+/// Solves `problem` with the given backend.
+pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend) -> Solution {
+    let t0 = Instant::now();
+    let evaluator = Evaluator::new(problem);
+    let mut kappas = initial_guess(problem);
+    let mut ev = Evaluation::default();
+    let mut trial = Evaluation::default();
+    evaluator.evaluate(&kappas, true, &mut ev);
+    let mut ws = QpWorkspace::new(problem, &evaluator);
+    let mut history = Vec::new();
+    if !ev.valid {
+        return Solution::finish(
+            problem,
+            &evaluator,
+            ev,
+            Status::InvalidStart,
+            0,
+            0,
+            history,
+            t0,
+        );
+    }
+    // The penalty must exceed the multipliers of the corridor rows; it scales with the
+    // objective's gradient, which grows with the number of samples for the sums of squares.
+    let mu = settings.penalty * (1.0 + ev.j_e.abs().max(1.0).sqrt() * (problem.n as f64).sqrt());
+    let mut delta = settings.initial_trust;
+    let mut status = Status::MaxIterations;
+    let mut iterations = 0;
+    let mut qp_iterations = 0u64;
+    let mut use_trial_rows = false;
+    for it in 1..=settings.max_iterations {
+        iterations = it;
+        let trial_rows = if use_trial_rows { Some(&trial) } else { None };
+        let (qp_status, model_value) = ws.solve(
+            problem, &evaluator, &ev, trial_rows, delta, mu, settings, backend,
+        );
+        qp_iterations += ws.last_qp_iterations() as u64;
+        if matches!(qp_status, QpStatus::Infeasible | QpStatus::Failed) {
+            delta *= 0.25;
+            history.push(settings::IterationLog::failed(it, delta));
+            if delta < settings.min_trust {
+                status = Status::QpFailure;
+                break;
+            }
+            continue;
+        }
+        let merit0 = ev.cost() + mu * ev.violation_sum;
+        let pred = merit0 - model_value;
+        let step = ws.step_kappa_max();
+        if pred <= settings.tol_reduction * (1.0 + merit0.abs())
+            && ev.violation_max <= settings.tol_violation
+        {
+            status = Status::Optimal;
+            history.push(settings::IterationLog::new(
+                it, &ev, 0.0, pred, 1.0, delta, true,
+            ));
+            break;
+        }
+        let mut trial_kappas = std::mem::take(&mut trial.kappas);
+        ws.trial_kappas(problem, &kappas, &mut trial_kappas);
+        evaluator.evaluate(&trial_kappas, true, &mut trial);
+        let merit1 = trial.cost() + mu * trial.violation_sum;
+        let ared = merit0 - merit1;
+        let rho = if pred > 0.0 { ared / pred } else { -1.0 };
+        let accept = trial.valid && rho >= settings.eta_accept;
+        history.push(settings::IterationLog::new(
+            it, &trial, step, pred, rho, delta, accept,
+        ));
+        if accept {
+            std::mem::swap(&mut ev, &mut trial);
+            kappas.copy_from_slice(&ev.kappas);
+            use_trial_rows = false;
+            if rho > 0.75 && step > 0.8 * delta {
+                delta = (2.0 * delta).min(settings.max_trust);
+            } else if rho < 0.25 {
+                delta = (0.5 * delta).max(settings.min_trust);
+            }
+            if step <= settings.tol_step && ev.violation_max <= settings.tol_violation {
+                status = Status::Optimal;
+                break;
+            }
+        } else {
+            use_trial_rows = trial.valid;
+            delta = 0.25 * step.min(delta);
+            if delta < settings.min_trust {
+                status = if ev.violation_max <= settings.tol_violation {
+                    Status::Optimal
+                } else {
+                    Status::Infeasible
+                };
+                break;
+            }
+        }
+    }
+    if status == Status::MaxIterations && ev.violation_max > settings.tol_violation {
+        status = Status::MaxIterations;
+    }
+    let mut sol = Solution::finish(
+        problem,
+        &evaluator,
+        ev,
+        status,
+        iterations,
+        qp_iterations,
+        history,
+        t0,
+    );
+    sol.penalty = mu;
+    sol
+}
+
+/// A first iterate that satisfies the curvature and rate limits: the reference line's own
+/// curvature, followed as closely as the rate limit allows.
+pub fn initial_guess(problem: &Problem) -> Vec<f64> {
+    let v = &problem.vehicle;
+    let rate = v.max_curvature_rate * problem.ds;
+    let mut out = Vec::with_capacity(problem.n);
+    out.push(problem.kappa0);
+    for i in 1..problem.n {
+        let target = problem.road.line.kappa(problem.s(i) + 0.5 * problem.ds);
+        let prev = out[i - 1];
+        out.push(clamp_step(target, prev, rate, v.max_curvature));
+    }
+    out
+}
+
+/// `target` clamped into `[prev - rate, prev + rate] ∩ [-max, max]` (non-empty whenever
+/// `|prev| <= max`).
+#[inline]
+pub(crate) fn clamp_step(target: f64, prev: f64, rate: f64, max: f64) -> f64 {
+    let lo = (prev - rate).max(-max);
+    let hi = (prev + rate).min(max);
+    target.clamp(lo.min(hi), hi.max(lo))
+}

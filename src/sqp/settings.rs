@@ -1,0 +1,107 @@
+//! SQP settings and the per-iteration log.
+
+use crate::ocp::Evaluation;
+use serde::Serialize;
+
+/// Tunable parameters of the SQP.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Iteration limit.
+    pub max_iterations: usize,
+    /// Stop when the largest curvature step is below this (1/m) ...
+    pub tol_step: f64,
+    /// ... or the predicted merit reduction is below this times (1 + |merit|) ...
+    pub tol_reduction: f64,
+    /// ... and no body point is outside its corridor by more than this, m.
+    pub tol_violation: f64,
+    /// First trust-region radius on the curvature step, 1/m.
+    pub initial_trust: f64,
+    /// Largest trust-region radius.
+    pub max_trust: f64,
+    /// Smallest trust-region radius before the SQP gives up.
+    pub min_trust: f64,
+    /// Ratio of actual to predicted reduction needed to accept a step.
+    pub eta_accept: f64,
+    /// Base weight of the L1 penalty on corridor violations (scaled with the problem).
+    pub penalty: f64,
+    /// A corridor row enters the QP when the point is closer than this to its bound, m.
+    pub activation_distance: f64,
+    /// For L-infinity objectives, a point enters the epigraph when its |offset| is within
+    /// this of the current maximum, m.
+    pub epigraph_window: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            max_iterations: 100,
+            tol_step: 1e-9,
+            tol_reduction: 1e-10,
+            tol_violation: 1e-9,
+            initial_trust: 0.02,
+            max_trust: 0.2,
+            min_trust: 1e-12,
+            eta_accept: 1e-4,
+            penalty: 100.0,
+            activation_distance: 2.0,
+            epigraph_window: 1.0,
+        }
+    }
+}
+
+/// One line of the SQP log.
+#[derive(Debug, Clone, Serialize)]
+pub struct IterationLog {
+    /// Iteration number.
+    pub iteration: usize,
+    /// Objective of the trial point.
+    pub cost: f64,
+    /// Corridor violation (sum) of the trial point, m.
+    pub violation: f64,
+    /// Largest curvature step.
+    pub step: f64,
+    /// Predicted merit reduction.
+    pub predicted: f64,
+    /// Actual / predicted.
+    pub ratio: f64,
+    /// Trust radius used.
+    pub trust: f64,
+    /// Whether the step was taken.
+    pub accepted: bool,
+}
+
+impl IterationLog {
+    pub(crate) fn new(
+        iteration: usize,
+        ev: &Evaluation,
+        step: f64,
+        predicted: f64,
+        ratio: f64,
+        trust: f64,
+        accepted: bool,
+    ) -> Self {
+        IterationLog {
+            iteration,
+            cost: ev.cost(),
+            violation: ev.violation_sum,
+            step,
+            predicted,
+            ratio,
+            trust,
+            accepted,
+        }
+    }
+
+    pub(crate) fn failed(iteration: usize, trust: f64) -> Self {
+        IterationLog {
+            iteration,
+            cost: f64::NAN,
+            violation: f64::NAN,
+            step: 0.0,
+            predicted: 0.0,
+            ratio: f64::NAN,
+            trust,
+            accepted: false,
+        }
+    }
+}

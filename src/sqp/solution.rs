@@ -1,0 +1,95 @@
+//! What the SQP returns.
+
+use super::settings::IterationLog;
+use crate::model::State;
+use crate::ocp::{Evaluation, Evaluator, Problem};
+use std::time::Instant;
+
+/// How the SQP ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Converged, with every corridor constraint satisfied.
+    Optimal,
+    /// Converged to a point that still violates the corridor: no feasible plan was found.
+    Infeasible,
+    /// Iteration limit reached.
+    MaxIterations,
+    /// The QP backend failed repeatedly.
+    QpFailure,
+    /// The first iterate could not be evaluated (the vehicle leaves the road's frame).
+    InvalidStart,
+}
+
+impl Status {
+    /// Name used in `report.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Optimal => "optimal",
+            Status::Infeasible => "infeasible",
+            Status::MaxIterations => "max_iterations",
+            Status::QpFailure => "qp_failure",
+            Status::InvalidStart => "invalid_start",
+        }
+    }
+}
+
+/// A plan and how it was found.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// SQP outcome.
+    pub status: Status,
+    /// Inputs `kappa_0 .. kappa_{N-1}`.
+    pub kappas: Vec<f64>,
+    /// Exact rollout `z_0 .. z_N`.
+    pub states: Vec<State>,
+    /// Trailer-axle lateral offsets `0..=N`.
+    pub trailer_e: Vec<f64>,
+    /// `J_e + J_kappa`.
+    pub cost: f64,
+    /// `J_e`.
+    pub j_e: f64,
+    /// `J_kappa`.
+    pub j_kappa: f64,
+    /// Largest corridor violation of any body point (margin included), m.
+    pub violation_max: f64,
+    /// SQP iterations.
+    pub iterations: usize,
+    /// Interior-point iterations over all QPs.
+    pub qp_iterations: u64,
+    /// Wall time of the solve, s.
+    pub solve_time_s: f64,
+    /// Per-iteration log.
+    pub history: Vec<IterationLog>,
+    /// Penalty weight used.
+    pub penalty: f64,
+}
+
+impl Solution {
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn finish(
+        _problem: &Problem,
+        _evaluator: &Evaluator<'_>,
+        ev: Evaluation,
+        status: Status,
+        iterations: usize,
+        qp_iterations: u64,
+        history: Vec<IterationLog>,
+        t0: Instant,
+    ) -> Solution {
+        Solution {
+            status,
+            cost: ev.cost(),
+            j_e: ev.j_e,
+            j_kappa: ev.j_kappa,
+            violation_max: ev.violation_max,
+            kappas: ev.kappas,
+            states: ev.states,
+            trailer_e: ev.trailer_e,
+            iterations,
+            qp_iterations,
+            solve_time_s: t0.elapsed().as_secs_f64(),
+            history,
+            penalty: 0.0,
+        }
+    }
+}
