@@ -26,3 +26,6 @@ pub mod plan;
 pub mod qp;
 pub mod scenario;
 pub mod sqp;
+pub mod verify;
+pub mod output;
+pub mod pipeline;

@@ -130,8 +130,14 @@ fn lateral(road: &Road, p: [f64; 2], hint: f64) -> Option<(f64, f64)> {
 
 /// Extreme lateral offsets of a rectangle's boundary: `(max e, min e, min left clearance,
 /// min right clearance)` where clearances are `left_width(s) - e` and `e + right_width(s)`.
-fn rect_extremes(road: &Road, vehicle: &Vehicle, r: &Rect) -> (f64, f64, f64, f64) {
-    let c = body_corners(vehicle, r.body, r.pose);
+pub(crate) fn rect_extremes(
+    road: &Road,
+    vehicle: &Vehicle,
+    body: Body,
+    pose: Pose,
+    hint: f64,
+) -> (f64, f64, f64, f64) {
+    let c = body_corners(vehicle, body, pose);
     let mut best = (
         f64::NEG_INFINITY,
         f64::INFINITY,
@@ -144,7 +150,7 @@ fn rect_extremes(road: &Road, vehicle: &Vehicle, r: &Rect) -> (f64, f64, f64, f6
         let len = (b[0] - a[0]).hypot(b[1] - a[1]);
         let m = (len / EDGE_SAMPLE).ceil().max(1.0) as usize;
         let at = |t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
-        let eval = |t: f64| lateral(road, at(t), r.hint);
+        let eval = |t: f64| lateral(road, at(t), hint);
         let mut samples: Vec<(f64, f64, f64)> = Vec::with_capacity(m + 1);
         for j in 0..=m {
             let t = j as f64 / m as f64;
@@ -294,7 +300,7 @@ pub fn compute_with(
     // Extremes and road clearance; s-range of every rectangle for the column pass.
     let mut ranges = Vec::with_capacity(rs.len());
     for r in &rs {
-        let (emax, emin, cl, cr) = rect_extremes(road, vehicle, r);
+        let (emax, emin, cl, cr) = rect_extremes(road, vehicle, r.body, r.pose, r.hint);
         let bm = match r.body {
             Body::Tractor => &mut m.tractor,
             Body::Trailer => &mut m.trailer,

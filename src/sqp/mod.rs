@@ -14,7 +14,7 @@ mod assemble;
 mod settings;
 mod solution;
 
-pub use settings::Settings;
+pub use settings::{IterationLog, Settings};
 pub use solution::{Solution, Status};
 
 use crate::ocp::{Evaluation, Evaluator, Problem};

@@ -1,0 +1,280 @@
+//! The plan outputs of DESIGN: `path.csv` (write and read back) and `report.json`.
+
+use crate::error::{Error, Result};
+use crate::pipeline::{Diagnosis, Outcome};
+use crate::plan::{Plan, PlanSample};
+use crate::metrics::BodyMetrics;
+use crate::ocp::Problem;
+use crate::sqp::IterationLog;
+use crate::vehicle::Pose;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The exact header of `path.csv`.
+pub const PATH_HEADER: &str =
+    "s,x,y,heading,kappa,e_y,e_psi,beta,trailer_x,trailer_y,trailer_heading,trailer_e_y";
+
+/// `path.csv` text of a plan (full precision: round-trips exactly).
+pub fn path_csv(plan: &Plan) -> String {
+    let mut out = String::with_capacity(plan.samples.len() * 200);
+    out.push_str(PATH_HEADER);
+    out.push('\n');
+    for p in &plan.samples {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            p.s,
+            p.tractor.x,
+            p.tractor.y,
+            p.tractor.theta,
+            p.kappa,
+            p.z[0],
+            p.z[1],
+            p.z[2],
+            p.trailer.x,
+            p.trailer.y,
+            p.trailer.theta,
+            p.trailer_e_y
+        );
+    }
+    out
+}
+
+/// Reads `path.csv` text (the DESIGN columns first; extra columns are ignored).
+pub fn read_path_csv(text: &str, origin: &str) -> Result<Plan> {
+    let mut lines = text.lines();
+    let header = lines.next().ok_or_else(|| Error::Parse {
+        file: origin.into(),
+        message: "empty file".into(),
+    })?;
+    if !header.trim_end().starts_with(PATH_HEADER) {
+        return Err(Error::Parse {
+            file: origin.into(),
+            message: format!("line 1: the header must start with `{PATH_HEADER}`"),
+        });
+    }
+    let mut samples = Vec::new();
+    for (k, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let mut v = [0.0f64; 12];
+        let mut fields = line.split(',');
+        for (c, slot) in v.iter_mut().enumerate() {
+            let f = fields.next().ok_or_else(|| Error::Parse {
+                file: origin.into(),
+                message: format!("line {}: expected 12 columns, found {c}", k + 2),
+            })?;
+            *slot = f.trim().parse().map_err(|_| Error::Parse {
+                file: origin.into(),
+                message: format!(
+                    "line {}, column {}: `{}` is not a number",
+                    k + 2,
+                    PATH_HEADER.split(',').nth(c).unwrap_or("?"),
+                    f.trim()
+                ),
+            })?;
+        }
+        samples.push(PlanSample {
+            s: v[0],
+            tractor: Pose {
+                x: v[1],
+                y: v[2],
+                theta: v[3],
+            },
+            kappa: v[4],
+            z: [v[5], v[6], v[7]],
+            trailer: Pose {
+                x: v[8],
+                y: v[9],
+                theta: v[10],
+            },
+            trailer_e_y: v[11],
+        });
+    }
+    if samples.len() < 2 {
+        return Err(Error::Parse {
+            file: origin.into(),
+            message: "a plan needs at least two rows".into(),
+        });
+    }
+    let ds = samples[1].s - samples[0].s;
+    Ok(Plan { ds, samples })
+}
+
+/// `report.json` content.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// Scenario name.
+    pub scenario: String,
+    /// Objective (DESIGN name).
+    pub objective: String,
+    /// Objective alias.
+    pub objective_alias: String,
+    /// K of weighted-centering.
+    pub k: f64,
+    /// Status.
+    pub status: String,
+    /// True only when every constraint was re-checked on the returned plan and holds.
+    pub verified: bool,
+    /// SQP iterations.
+    pub sqp_iterations: usize,
+    /// Interior-point iterations over all QPs.
+    pub qp_iterations: u64,
+    /// Planning time, s (no I/O).
+    pub solve_time_s: f64,
+    /// `J_e + J_kappa`.
+    pub cost: f64,
+    /// `J_e`.
+    pub cost_e: f64,
+    /// `J_kappa`.
+    pub cost_kappa: f64,
+    /// Metrics.
+    pub max_left: f64,
+    /// Metrics.
+    pub max_right: f64,
+    /// Metrics.
+    pub area_left: f64,
+    /// Metrics.
+    pub area_right: f64,
+    /// Metrics.
+    pub area_left_minus_right: f64,
+    /// Metrics.
+    pub area_left_ground: f64,
+    /// Metrics.
+    pub area_right_ground: f64,
+    /// Metrics.
+    pub min_clearance: f64,
+    /// Smallest distance to a road edge.
+    pub min_clearance_road: f64,
+    /// Smallest distance to an obstacle (null without obstacles).
+    pub min_clearance_obstacle: Option<f64>,
+    /// Largest swept width, m.
+    pub max_swept_width: f64,
+    /// Samples `N + 1`.
+    pub n_samples: usize,
+    /// Sampling distance.
+    pub ds: f64,
+    /// Planner safety margin, m.
+    pub margin: f64,
+    /// Spacing of constraint points along the body sides, m.
+    pub point_spacing: f64,
+    /// Per-body metrics.
+    pub tractor: BodyMetrics,
+    /// Per-body metrics.
+    pub trailer: BodyMetrics,
+    /// Obstacles: extent and side passed.
+    pub obstacles: Vec<ObstacleReport>,
+    /// Independent check.
+    pub check: CheckSummary,
+    /// Present when the status is not `optimal`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub diagnosis: Vec<Diagnosis>,
+    /// SQP log.
+    pub iterations: Vec<IterationLog>,
+}
+
+/// One obstacle in the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct ObstacleReport {
+    /// Index in the scenario.
+    pub index: usize,
+    /// Side the vehicle passes on.
+    pub pass: String,
+    /// Arc-length extent.
+    pub s_min: f64,
+    /// Arc-length extent.
+    pub s_max: f64,
+    /// Lateral extent.
+    pub e_min: f64,
+    /// Lateral extent.
+    pub e_max: f64,
+    /// Narrowest free gap on the side passed, m.
+    pub gap: f64,
+}
+
+/// The check in the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckSummary {
+    /// True when everything held.
+    pub ok: bool,
+    /// Largest re-integration position error, m.
+    pub max_position_error: f64,
+    /// Largest re-integration heading error, rad.
+    pub max_heading_error: f64,
+    /// Failed stretches, human-readable.
+    pub failures: Vec<String>,
+}
+
+impl Report {
+    /// Builds the report of an outcome.
+    pub fn new(scenario: &str, problem: &Problem, o: &Outcome) -> Report {
+        let m = &o.metrics;
+        Report {
+            scenario: scenario.to_string(),
+            objective: problem.objective.name().into(),
+            objective_alias: problem.objective.alias().into(),
+            k: problem.k,
+            status: o.status.into(),
+            verified: o.verified,
+            sqp_iterations: o.solution.iterations,
+            qp_iterations: o.solution.qp_iterations,
+            solve_time_s: o.solution.solve_time_s,
+            cost: o.solution.cost,
+            cost_e: o.solution.j_e,
+            cost_kappa: o.solution.j_kappa,
+            max_left: m.max_left,
+            max_right: m.max_right,
+            area_left: m.area_left,
+            area_right: m.area_right,
+            area_left_minus_right: m.area_left_minus_right,
+            area_left_ground: m.area_left_ground,
+            area_right_ground: m.area_right_ground,
+            min_clearance: m.min_clearance,
+            min_clearance_road: m.min_clearance_road,
+            min_clearance_obstacle: m.min_clearance_obstacle.is_finite().then_some(m.min_clearance_obstacle),
+            max_swept_width: m.max_swept_width,
+            n_samples: o.plan.samples.len(),
+            ds: problem.ds,
+            margin: problem.margin,
+            point_spacing: o.point_spacing,
+            tractor: m.tractor,
+            trailer: m.trailer,
+            obstacles: o
+                .obstacles
+                .iter()
+                .enumerate()
+                .map(|(index, ob)| ObstacleReport {
+                    index,
+                    pass: ob.side.name().into(),
+                    s_min: ob.s_min,
+                    s_max: ob.s_max,
+                    e_min: ob.e_min,
+                    e_max: ob.e_max,
+                    gap: ob.gap,
+                })
+                .collect(),
+            check: CheckSummary {
+                ok: o.check.ok,
+                max_position_error: o.check.max_position_error,
+                max_heading_error: o.check.max_heading_error,
+                failures: o.check.summary(),
+            },
+            diagnosis: o.diagnosis.clone(),
+            iterations: o.solution.history.clone(),
+        }
+    }
+
+    /// Pretty JSON (non-finite numbers become null, as JSON has no infinity).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+}
+
+/// Writes `text` to `dir/name`, creating `dir`.
+pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir.display().to_string(), e))?;
+    let path = dir.join(name);
+    std::fs::write(&path, text).map_err(|e| Error::io(path.display().to_string(), e))
+}
