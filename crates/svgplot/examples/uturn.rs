@@ -229,7 +229,7 @@ fn road_map(sim: &Sim) -> MapFigure {
     let edge = Style::line(palette::DARK_GREY, 2.2);
     let centre_style = Style::line(palette::GREY, 1.5).with_dash(&[10.0, 7.0]);
     let road = Style::area(palette::PALE_GREY, 1.0);
-    let tractor_env = Style::area(palette::BLUE, 0.2).with_stroke(palette::BLUE, 1.4);
+    let tractor_env = Style::area(palette::BLUE, 0.18).with_stroke(palette::BLUE, 1.4);
     let trailer_env = Style::area(palette::ORANGE, 0.35).with_stroke(palette::ORANGE, 1.4);
     let outline = Style::line(palette::BLACK, 1.3);
     let obstacle = Style::area(palette::GREY, 0.85).with_stroke(palette::DARK_GREY, 1.2);

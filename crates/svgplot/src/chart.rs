@@ -549,7 +549,7 @@ impl Chart {
         let r = pl.rect;
         let heading_w = text_width(&panel.y_label, HEADING, true);
         let row = legend::rows(&pl.entries, f64::INFINITY);
-        let above_fits = row.w <= r.w - heading_w - 30.0;
+        let above_fits = row.w <= r.w - heading_w - 48.0;
         let above = || {
             (
                 Some((row.clone(), r.right() - row.w, r.y - HEADING_ROW + 2.0)),
@@ -714,8 +714,7 @@ impl Chart {
 
     fn draw_panel(&self, svg: &mut Svg, lay: &Layout, i: usize, pl: &PanelLayout, panel: &Panel) {
         let r = pl.rect;
-        let clip_id = format!("tractrix-chart-panel-{i}");
-        svg.clip_rect(&clip_id, r);
+        let clip_id = svg.clip_rect(r);
         svg.group("panel", None);
 
         // Background layers: x bands, y bands, grid.
@@ -807,6 +806,17 @@ impl Chart {
 
         // Frame, y tick labels, labels of reference lines and x markers.
         svg.rect(r, &Style::line(palette::LIGHT_GREY, 1.0), 0.0);
+        let has_data = panel
+            .series
+            .iter()
+            .any(|s| s.pts.iter().any(|p| geom::valid(*p)));
+        if !has_data {
+            svg.text(
+                (r.x + 0.5 * r.w, r.y + 0.5 * r.h),
+                "no data",
+                &TextStyle::new(14.0).with_color(palette::GREY).centered(),
+            );
+        }
         let ts = TextStyle::new(TICK_FONT)
             .with_color(palette::DARK_GREY)
             .with_anchor(Anchor::End)

@@ -11,7 +11,6 @@ use crate::svg::{text_width, PathData, Svg};
 use crate::ticks::{format_tick, Step};
 
 const PAD: f64 = 16.0;
-const CLIP_ID: &str = "tractrix-map-plot";
 /// How far outside the plot (px) geometry is kept before clipping.
 const CLIP_SLACK: f64 = 60.0;
 const INSET: f64 = 10.0;
@@ -340,10 +339,10 @@ impl MapFigure {
         let lay = self.layout();
         let t = &lay.t;
         let mut svg = Svg::begin(t.width, t.height, self.title.as_deref());
-        svg.clip_rect(CLIP_ID, t.plot);
+        let clip_id = svg.clip_rect(t.plot);
 
         if let Some(g) = &lay.grid {
-            svg.group("grid", Some(CLIP_ID));
+            svg.group("grid", Some(&clip_id));
             let s = Style::line(palette::PALE_GREY, 1.0);
             for (x, _) in &g.xs {
                 let px = t.to_px((*x, 0.0)).0;
@@ -356,7 +355,7 @@ impl MapFigure {
             svg.end_group();
         }
 
-        svg.group("layers", Some(CLIP_ID));
+        svg.group("layers", Some(&clip_id));
         for layer in &self.layers {
             self.draw_layer(&mut svg, t, layer);
         }

@@ -208,7 +208,25 @@ impl Svg {
         self.out.push_str("</g>\n");
     }
 
-    pub(crate) fn clip_rect(&mut self, id: &str, r: Rect) {
+    /// Defines a rectangular clip path and returns its id. The id is derived
+    /// from the rectangle, so several figures inlined in one HTML page can
+    /// only share an id when their clip rectangles are identical.
+    pub(crate) fn clip_rect(&mut self, r: Rect) -> String {
+        let part = |v: f64| {
+            let c = centi(v);
+            if c < 0 {
+                format!("m{}", c.unsigned_abs())
+            } else {
+                c.to_string()
+            }
+        };
+        let id = format!(
+            "tractrix-clip-{}-{}-{}-{}",
+            part(r.x),
+            part(r.y),
+            part(r.w),
+            part(r.h)
+        );
         let _ = writeln!(
             self.out,
             r#"<defs><clipPath id="{id}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath></defs>"#,
@@ -217,6 +235,7 @@ impl Svg {
             Num(r.w.max(0.0)),
             Num(r.h.max(0.0))
         );
+        id
     }
 
     pub(crate) fn style_attrs(&mut self, s: &Style, allow_fill: bool) {

@@ -29,7 +29,15 @@ pub fn check_svg(svg: &str) -> (f64, f64) {
         .map(|v| v.parse().expect("viewBox number"))
         .collect();
     assert_eq!(vb, vec![0.0, 0.0, w, h]);
+    let ids: Vec<&str> = doc
+        .descendants()
+        .filter_map(|n| n.attribute("id"))
+        .collect();
     for node in doc.descendants().filter(|n| n.is_element()) {
+        if let Some(url) = node.attribute("clip-path") {
+            let id = url.trim_start_matches("url(#").trim_end_matches(')');
+            assert!(ids.contains(&id), "clip-path {url} refers to no element");
+        }
         for a in node.attributes() {
             let v = a.value();
             assert!(
