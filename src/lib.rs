@@ -29,3 +29,4 @@ pub mod sqp;
 pub mod verify;
 pub mod output;
 pub mod pipeline;
+pub mod figures;

@@ -1,1 +1,7 @@
-fn main() {}
+//! The `tractrix` command-line planner.
+
+mod cli;
+
+fn main() {
+    std::process::exit(cli::main());
+}

@@ -1,0 +1,169 @@
+//! Command-line interface: argument parsing and dispatch.
+
+mod check;
+mod plan;
+mod scenarios;
+
+use anyhow::{anyhow, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+use tractrix::ocp::Objective;
+use tractrix::scenario::{builtin, builtin_names, Scenario};
+
+/// Exit code for a plan that is not a verified optimum (infeasible, iteration limit, ...).
+pub const EXIT_NOT_OPTIMAL: i32 = 2;
+/// Exit code for bad input (files, values, arguments).
+pub const EXIT_ERROR: i32 = 1;
+
+#[derive(Parser)]
+#[command(
+    name = "tractrix",
+    version,
+    about = "Optimisation-based on-road path planning for articulated vehicles",
+    long_about = "Plans paths for a tractor-semitrailer on a road so that the area swept by both bodies stays centred, on the road and clear of obstacles (Oliveira et al., IFAC 2020).\n\nWith no command, plans the built-in scenario paper-uturn into ./out."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Plan a scenario: writes DIR/path.csv, DIR/report.json, DIR/plan.svg, DIR/profiles.svg.
+    Plan(PlanArgs),
+    /// Check a plan (path.csv) against a scenario with an independent Cartesian model and
+    /// exact geometry; exits 1 when anything fails.
+    Check(check::CheckArgs),
+    /// List or export the built-in scenarios.
+    Scenarios {
+        #[command(subcommand)]
+        action: scenarios::Action,
+    },
+}
+
+/// Where a scenario comes from, with command-line overrides.
+#[derive(Args, Clone, Debug)]
+pub struct ScenarioArgs {
+    /// Scenario TOML file.
+    pub scenario: Option<PathBuf>,
+    /// A built-in scenario instead of a file (see `tractrix scenarios list`).
+    #[arg(long, conflicts_with = "scenario")]
+    pub builtin: Option<String>,
+    /// Objective: a name or alias (j1 .. j5).
+    #[arg(long)]
+    pub objective: Option<String>,
+    /// K of weighted-centering, in [0, 1].
+    #[arg(long)]
+    pub k: Option<f64>,
+    /// Sampling distance, m.
+    #[arg(long)]
+    pub ds: Option<f64>,
+}
+
+#[derive(Args, Clone, Debug)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Print only errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+impl ScenarioArgs {
+    /// Loads the scenario and applies the overrides (validated like file values).
+    pub fn load(&self) -> Result<(String, Scenario)> {
+        let (name, mut sc) = match (&self.scenario, &self.builtin) {
+            (Some(path), _) => {
+                let sc = Scenario::from_file(path)?;
+                let name = sc.name.clone().unwrap_or_else(|| {
+                    path.file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                        .unwrap_or_else(|| "scenario".into())
+                });
+                (name, sc)
+            }
+            (None, Some(b)) => {
+                let sc = builtin(b).ok_or_else(|| {
+                    anyhow!(
+                        "--builtin: unknown scenario \"{b}\" (known: {})",
+                        builtin_names().join(", ")
+                    )
+                })?;
+                (b.clone(), sc)
+            }
+            (None, None) => ("paper-uturn".to_string(), builtin("paper-uturn").expect("built in")),
+        };
+        if let Some(o) = &self.objective {
+            if Objective::parse(o).is_none() {
+                return Err(anyhow!(
+                    "--objective: unknown objective \"{o}\" (known: j1..j5, {})",
+                    Objective::ALL.map(|o| o.name()).join(", ")
+                ));
+            }
+            sc.planner.objective = o.clone();
+        }
+        if let Some(k) = self.k {
+            sc.planner.k = k;
+        }
+        if let Some(ds) = self.ds {
+            sc.planner.ds = ds;
+        }
+        Ok((name, sc))
+    }
+}
+
+/// Runs the CLI and returns the process exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { EXIT_ERROR } else { 0 };
+        }
+    };
+    let command = cli.command.unwrap_or(Command::Plan(PlanArgs {
+        scenario: ScenarioArgs {
+            scenario: None,
+            builtin: None,
+            objective: None,
+            k: None,
+            ds: None,
+        },
+        out: PathBuf::from("out"),
+        quiet: false,
+    }));
+    let result = match command {
+        Command::Plan(a) => plan::run(&a),
+        Command::Check(a) => check::run(&a),
+        Command::Scenarios { action } => scenarios::run(&action).map(|_| 0),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}", format_error(&e));
+            EXIT_ERROR
+        }
+    }
+}
+
+fn format_error(e: &anyhow::Error) -> String {
+    let mut s = e.to_string();
+    for cause in e.chain().skip(1) {
+        s.push_str(&format!(": {cause}"));
+    }
+    s
+}
+
+/// Writes a file, naming it in the error.
+pub fn write(path: &std::path::Path, text: &str) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create directory {}", dir.display()))?;
+        }
+    }
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}
