@@ -71,7 +71,12 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
         let merit0 = ev.cost() + mu * ev.violation_sum;
         let pred = merit0 - model_value;
         let step = ws.step_kappa_max();
-        if pred <= settings.tol_reduction * (1.0 + merit0.abs())
+        let tol = if problem.objective.is_epigraph() {
+            settings.tol_reduction_epigraph
+        } else {
+            settings.tol_reduction
+        };
+        if pred <= tol * (1.0 + merit0.abs())
             && ev.violation_max <= settings.tol_violation
         {
             status = Status::Optimal;
@@ -94,7 +99,7 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
             std::mem::swap(&mut ev, &mut trial);
             kappas.copy_from_slice(&ev.kappas);
             use_trial_rows = false;
-            if rho > 0.75 && step > 0.8 * delta {
+            if rho > 0.5 && step > 0.8 * delta {
                 delta = (2.0 * delta).min(settings.max_trust);
             } else if rho < 0.25 {
                 delta = (0.5 * delta).max(settings.min_trust);

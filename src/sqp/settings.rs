@@ -12,6 +12,10 @@ pub struct Settings {
     pub tol_step: f64,
     /// ... or the predicted merit reduction is below this times (1 + |merit|) ...
     pub tol_reduction: f64,
+    /// The same for the L-infinity objectives, whose SQP converges only linearly (their
+    /// optima are degenerate plateaus): a looser relative tolerance, about 1e-6 m on the
+    /// maximum itself.
+    pub tol_reduction_epigraph: f64,
     /// ... and no body point is outside its corridor by more than this, m.
     pub tol_violation: f64,
     /// First trust-region radius on the curvature step, 1/m.
@@ -37,6 +41,7 @@ impl Default for Settings {
             max_iterations: 100,
             tol_step: 1e-9,
             tol_reduction: 1e-10,
+            tol_reduction_epigraph: 1e-6,
             tol_violation: 1e-9,
             initial_trust: 0.02,
             max_trust: 0.2,
