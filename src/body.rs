@@ -137,16 +137,30 @@ impl VehicleFrame {
         p: &BodyPoint,
         hint: Option<f64>,
     ) -> Option<(Projection, [f64; 3])> {
+        self.lateral_full(line, p, hint).map(|(pr, g, _)| (pr, g))
+    }
+
+    /// Like [`VehicleFrame::lateral`], also returning the gradient of the foot point's arc
+    /// length: `ds/dP = t / (1 - e kappa)` chained with the pose derivatives.
+    pub fn lateral_full(
+        &self,
+        line: &ReferenceLine,
+        p: &BodyPoint,
+        hint: Option<f64>,
+    ) -> Option<(Projection, [f64; 3], [f64; 3])> {
         let q = self.point(p);
         let pr = line.project_local(q, hint.unwrap_or_else(|| self.hint(p)), PROJECTION_TRAVEL)?;
         let n = pr.frame.normal();
+        let t = pr.frame.tangent();
+        let inv = 1.0 / (1.0 - pr.e * pr.frame.kappa);
         let j = self.point_jacobian(p);
-        let g = [
-            n[0] * j[0][0] + n[1] * j[0][1],
-            n[0] * j[1][0] + n[1] * j[1][1],
-            n[0] * j[2][0] + n[1] * j[2][1],
-        ];
-        Some((pr, g))
+        let mut ge = [0.0; 3];
+        let mut gs = [0.0; 3];
+        for c in 0..3 {
+            ge[c] = n[0] * j[c][0] + n[1] * j[c][1];
+            gs[c] = (t[0] * j[c][0] + t[1] * j[c][1]) * inv;
+        }
+        Some((pr, ge, gs))
     }
 }
 

@@ -65,6 +65,23 @@ pub struct Corridor {
 /// Grid step of the corridor, m.
 const GRID: f64 = 0.05;
 
+/// Steepest slope `de/ds` of a corridor bound: obstacles ramp in over at least
+/// (depth / MAX_SLOPE) metres.
+const MAX_SLOPE: f64 = 2.0;
+
+/// Corridor bounds at one arc length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Lowest allowed lateral offset, m.
+    pub lower: f64,
+    /// Highest allowed lateral offset, m.
+    pub upper: f64,
+    /// `d lower / ds`.
+    pub lower_slope: f64,
+    /// `d upper / ds`.
+    pub upper_slope: f64,
+}
+
 impl Corridor {
     /// Builds the corridor of a problem over the arc lengths its body points can reach.
     pub fn new(problem: &Problem) -> Corridor {
@@ -173,6 +190,18 @@ impl Corridor {
                 },
             });
         }
+        // Limit the slope of the bounds in s: an obstacle's bound then ramps in and out
+        // instead of stepping, so a point's constraint is continuous in its position (the
+        // ramp only ever tightens the corridor).
+        let dv = MAX_SLOPE * GRID;
+        for j in 1..n {
+            upper[j] = upper[j].min(upper[j - 1] + dv);
+            lower[j] = lower[j].max(lower[j - 1] - dv);
+        }
+        for j in (0..n - 1).rev() {
+            upper[j] = upper[j].min(upper[j + 1] + dv);
+            lower[j] = lower[j].max(lower[j + 1] - dv);
+        }
         for u in upper.iter_mut() {
             *u -= margin;
         }
@@ -191,17 +220,23 @@ impl Corridor {
         }
     }
 
-    /// `(lower, upper)` bounds for a point at arc length `s`, margin included: the more
-    /// restrictive of the two neighbouring grid values.
+    /// Bounds for a point at arc length `s`, margin included, linear between grid points,
+    /// with their slopes in `s`.
     #[inline]
-    pub fn bounds(&self, s: f64) -> (f64, f64) {
-        let x = ((s - self.s_lo) / self.h).max(0.0);
-        let j = (x.floor() as usize).min(self.upper.len() - 1);
-        let j1 = (j + 1).min(self.upper.len() - 1);
-        (
-            self.lower[j].max(self.lower[j1]),
-            self.upper[j].min(self.upper[j1]),
-        )
+    pub fn bounds(&self, s: f64) -> Bounds {
+        let last = self.upper.len() - 1;
+        let x = ((s - self.s_lo) / self.h).clamp(0.0, last as f64);
+        let j = (x.floor() as usize).min(last.saturating_sub(1));
+        let j1 = (j + 1).min(last);
+        let t = x - j as f64;
+        let lerp = |v: &[f64]| v[j] + t * (v[j1] - v[j]);
+        let slope = |v: &[f64]| if j1 > j { (v[j1] - v[j]) / self.h } else { 0.0 };
+        Bounds {
+            lower: lerp(&self.lower),
+            upper: lerp(&self.upper),
+            lower_slope: slope(&self.lower),
+            upper_slope: slope(&self.upper),
+        }
     }
 
     /// The obstacle (index) that sets the (lower, upper) bound at `s`, if any.

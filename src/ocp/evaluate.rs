@@ -19,6 +19,10 @@ pub struct PointRecord {
     pub lower: f64,
     /// Upper corridor bound.
     pub upper: f64,
+    /// Gradient of the upper-bound constraint `e - upper(s)` with respect to the state.
+    pub grad_upper: [f64; 3],
+    /// Gradient of the lower-bound constraint `lower(s) - e`.
+    pub grad_lower: [f64; 3],
 }
 
 impl PointRecord {
@@ -142,15 +146,23 @@ impl<'a> Evaluator<'a> {
                 continue;
             }
             for p in 0..np {
-                let rec = match fr.lateral(line, &self.points[p], None) {
-                    Some((pr, g)) => {
-                        let (lower, upper) = self.corridor.bounds(pr.s);
+                let rec = match fr.lateral_full(line, &self.points[p], None) {
+                    Some((pr, g, gs)) => {
+                        let b = self.corridor.bounds(pr.s);
+                        let mut gu = [0.0; 3];
+                        let mut gl = [0.0; 3];
+                        for c in 0..3 {
+                            gu[c] = g[c] - b.upper_slope * gs[c];
+                            gl[c] = b.lower_slope * gs[c] - g[c];
+                        }
                         PointRecord {
                             s: pr.s,
                             e: pr.e,
                             grad: g,
-                            lower,
-                            upper,
+                            lower: b.lower,
+                            upper: b.upper,
+                            grad_upper: gu,
+                            grad_lower: gl,
                         }
                     }
                     None => {
@@ -161,6 +173,8 @@ impl<'a> Evaluator<'a> {
                             grad: [0.0; 3],
                             lower: 0.0,
                             upper: 0.0,
+                            grad_upper: [0.0; 3],
+                            grad_lower: [0.0; 3],
                         }
                     }
                 };

@@ -5,7 +5,7 @@
 mod corridor;
 mod evaluate;
 
-pub use corridor::{Corridor, ObstacleInfo, Side};
+pub use corridor::{Bounds, Corridor, ObstacleInfo, Side};
 pub use evaluate::{Evaluation, Evaluator, PointRecord};
 
 use crate::body::{outline_points, BodyPoint};

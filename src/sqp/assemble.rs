@@ -22,8 +22,12 @@ pub(crate) struct QpWorkspace {
     n_stage: usize,
     n_var_base: usize,
     last_iterations: u32,
-    /// Column of each slack (to sum them in the model value).
-    n_slack: usize,
+    /// Row (in the stacked matrix) of each elastic corridor row.
+    corridor_rows: Vec<usize>,
+    /// For each corridor row: the point record it constrains, its sample, and whether it is
+    /// the upper bound.
+    corridor_meta: Vec<(usize, usize, bool)>,
+    n_eq: usize,
 }
 
 impl QpWorkspace {
@@ -43,7 +47,9 @@ impl QpWorkspace {
             n_stage: n,
             n_var_base: 3 * n + (n - 1) + epi,
             last_iterations: 0,
-            n_slack: 0,
+            corridor_rows: Vec::new(),
+            corridor_meta: Vec::new(),
+            n_eq: 0,
         }
     }
 
@@ -60,6 +66,14 @@ impl QpWorkspace {
     #[inline]
     fn ti(&self) -> usize {
         4 * self.n_stage - 1
+    }
+
+    /// Largest multiplier of the elastic corridor rows in the last solution.
+    pub(crate) fn max_corridor_dual(&self) -> f64 {
+        self.corridor_rows
+            .iter()
+            .filter_map(|&r| self.sol.y.get(r))
+            .fold(0.0, |a, &b| a.max(b))
     }
 
     pub(crate) fn last_qp_iterations(&self) -> u32 {
@@ -246,7 +260,8 @@ impl QpWorkspace {
 
         // Elastic corridor rows for body points near their bounds.
         let act = settings.activation_distance;
-        let mut slack_cols = 0usize;
+        self.corridor_rows.clear();
+        self.corridor_meta.clear();
         for i in 1..=n {
             for p in 0..np {
                 let idx = (i - 1) * np + p;
@@ -254,21 +269,22 @@ impl QpWorkspace {
                 let tr = trial.map(|t| &t.points[idx]);
                 let up_near = rec.upper - rec.e < act || tr.is_some_and(|t| t.e > t.upper);
                 let lo_near = rec.e - rec.lower < act || tr.is_some_and(|t| t.e < t.lower);
-                for (near, sign, rhs) in [
-                    (up_near, 1.0, rec.upper - rec.e),
-                    (lo_near, -1.0, rec.e - rec.lower),
+                for (near, grad, rhs, is_upper) in [
+                    (up_near, rec.grad_upper, rec.upper - rec.e, true),
+                    (lo_near, rec.grad_lower, rec.e - rec.lower, false),
                 ] {
                     if !near {
                         continue;
                     }
                     let sc = n_var;
                     n_var += 1;
-                    slack_cols += 1;
                     self.q.push(mu);
                     let row = n_in;
-                    for (c, g) in rec.grad.iter().enumerate() {
+                    self.corridor_rows.push(n_eq + row);
+                    self.corridor_meta.push((idx, i, is_upper));
+                    for (c, g) in grad.iter().enumerate() {
                         if *g != 0.0 {
-                            self.a_in.push(row, self.zi(i, c), sign * g);
+                            self.a_in.push(row, self.zi(i, c), *g);
                         }
                     }
                     self.a_in.push(row, sc, -1.0);
@@ -278,7 +294,7 @@ impl QpWorkspace {
                 }
             }
         }
-        self.n_slack = slack_cols;
+        self.n_eq = n_eq;
 
         // Stack equality and inequality rows.
         let mut merged = std::mem::take(&mut self.a_eq);
@@ -311,6 +327,45 @@ impl QpWorkspace {
         let value = 0.5 * self.p.quad_form_upper(x)
             + self.q.iter().zip(x.iter()).map(|(a, b)| a * b).sum::<f64>();
         (status, model_const + value)
+    }
+
+    /// Second-order correction: shifts the right-hand side of every corridor row by the
+    /// difference between the trial point's exact constraint value and its linear prediction,
+    /// then solves the same QP again. Returns the status; the model value of the first
+    /// solution stays the reference for the ratio test.
+    pub(crate) fn solve_soc(
+        &mut self,
+        ev: &Evaluation,
+        trial: &Evaluation,
+        backend: &mut dyn QpBackend,
+    ) -> QpStatus {
+        for k in 0..self.corridor_rows.len() {
+            let (idx, i, upper) = self.corridor_meta[k];
+            let (r, t) = (&ev.points[idx], &trial.points[idx]);
+            let (g, c0, c1) = if upper {
+                (r.grad_upper, r.e - r.upper, t.e - t.upper)
+            } else {
+                (r.grad_lower, r.lower - r.e, t.lower - t.e)
+            };
+            let mut lin = c0;
+            for (c, gc) in g.iter().enumerate() {
+                lin += gc * self.sol.x[self.zi(i, c)];
+            }
+            let row = self.corridor_rows[k];
+            if (c1 - lin).is_finite() {
+                self.b[row] -= c1 - lin;
+            }
+        }
+        let qp = QpProblem {
+            p: &self.p,
+            q: &self.q,
+            a: &self.a,
+            b: &self.b,
+            n_eq: self.n_eq,
+        };
+        let status = backend.solve(&qp, &mut self.sol);
+        self.last_iterations += self.sol.iterations;
+        status
     }
 
     fn push_in(&mut self, entries: &[(usize, f64)], rhs: f64, n_in: &mut usize) {

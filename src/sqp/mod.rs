@@ -29,6 +29,7 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
     let mut kappas = initial_guess(problem);
     let mut ev = Evaluation::default();
     let mut trial = Evaluation::default();
+    let mut soc = Evaluation::default();
     evaluator.evaluate(&kappas, true, &mut ev);
     let mut ws = QpWorkspace::new(problem, &evaluator);
     let mut history = Vec::new();
@@ -44,9 +45,11 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
             t0,
         );
     }
-    // The penalty must exceed the multipliers of the corridor rows; it scales with the
-    // objective's gradient, which grows with the number of samples for the sums of squares.
-    let mu = settings.penalty * (1.0 + ev.j_e.abs().max(1.0).sqrt() * (problem.n as f64).sqrt());
+    // The exact-penalty weight must exceed the multipliers of the corridor rows, but no more
+    // than needed: a huge weight lets round-off-sized violations of a trial step swamp its
+    // gain in the objective (the Maratos effect) and the trust region collapses. Start
+    // moderate and raise it from the QP's multiplier estimates.
+    let mut mu = settings.penalty;
     let mut delta = settings.initial_trust;
     let mut status = Status::MaxIterations;
     let mut iterations = 0;
@@ -68,6 +71,14 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
             }
             continue;
         }
+        // Raise the penalty for the next iteration when a multiplier comes close to it (the
+        // slack of that row would otherwise be cheaper than satisfying it).
+        let lambda = ws.max_corridor_dual();
+        let mu_next = if lambda > 0.5 * mu {
+            (2.0 * lambda).max(4.0 * mu).min(settings.max_penalty)
+        } else {
+            mu
+        };
         let merit0 = ev.cost() + mu * ev.violation_sum;
         let pred = merit0 - model_value;
         let step = ws.step_kappa_max();
@@ -88,10 +99,28 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
         let mut trial_kappas = std::mem::take(&mut trial.kappas);
         ws.trial_kappas(problem, &kappas, &mut trial_kappas);
         evaluator.evaluate(&trial_kappas, true, &mut trial);
-        let merit1 = trial.cost() + mu * trial.violation_sum;
-        let ared = merit0 - merit1;
-        let rho = if pred > 0.0 { ared / pred } else { -1.0 };
+        let mut merit1 = trial.cost() + mu * trial.violation_sum;
+        let mut rho = if pred > 0.0 { (merit0 - merit1) / pred } else { -1.0 };
+        if trial.valid && rho < settings.eta_accept && trial.violation_sum > ev.violation_sum {
+            // The step was spoiled by the curvature of the corridor constraints: try a
+            // second-order correction before shrinking the trust region.
+            let st = ws.solve_soc(&ev, &trial, backend);
+            if matches!(st, QpStatus::Solved | QpStatus::AlmostSolved) {
+                let mut soc_kappas = std::mem::take(&mut soc.kappas);
+                ws.trial_kappas(problem, &kappas, &mut soc_kappas);
+                evaluator.evaluate(&soc_kappas, true, &mut soc);
+                let m = soc.cost() + mu * soc.violation_sum;
+                let r = (merit0 - m) / pred;
+                if soc.valid && r >= settings.eta_accept {
+                    std::mem::swap(&mut trial, &mut soc);
+                    merit1 = m;
+                    rho = r;
+                }
+            }
+        }
+        let _ = merit1;
         let accept = trial.valid && rho >= settings.eta_accept;
+        mu = mu_next;
         history.push(settings::IterationLog::new(
             it, &trial, step, pred, rho, delta, accept,
         ));

@@ -26,8 +26,11 @@ pub struct Settings {
     pub min_trust: f64,
     /// Ratio of actual to predicted reduction needed to accept a step.
     pub eta_accept: f64,
-    /// Base weight of the L1 penalty on corridor violations (scaled with the problem).
+    /// First weight of the L1 penalty on corridor violations (raised from the QP's multiplier
+    /// estimates as needed).
     pub penalty: f64,
+    /// Largest penalty weight.
+    pub max_penalty: f64,
     /// A corridor row enters the QP when the point is closer than this to its bound, m.
     pub activation_distance: f64,
     /// For L-infinity objectives, a point enters the epigraph when its |offset| is within
@@ -48,6 +51,7 @@ impl Default for Settings {
             min_trust: 1e-12,
             eta_accept: 1e-4,
             penalty: 100.0,
+            max_penalty: 1e9,
             activation_distance: 2.0,
             epigraph_window: 1.0,
         }
