@@ -483,6 +483,27 @@ impl Geometry {
     pub fn end(&self) -> RefPose {
         self.eval(self.length)
     }
+
+    /// Like [`Geometry::eval`], but beyond the end (`ds > length`) the curve
+    /// continues along the circle (or line) of its end pose and end
+    /// curvature. Used where a road is longer than its plan view.
+    pub fn eval_extended(&self, ds: f64) -> RefPose {
+        if ds.is_nan() || ds <= self.length {
+            return self.eval(ds);
+        }
+        let e = self.end();
+        let d = ds - self.length;
+        let half = 0.5 * e.curvature * d;
+        let chord = d * sinc(half);
+        let (sn, cs) = (e.hdg + half).sin_cos();
+        RefPose {
+            x: e.x + chord * cs,
+            y: e.y + chord * sn,
+            hdg: e.hdg + e.curvature * d,
+            curvature: e.curvature,
+            dcurvature: 0.0,
+        }
+    }
 }
 
 /// Cumulative arc length table of the curve (u(p), v(p)) for p in [0, p_end].

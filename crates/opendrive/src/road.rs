@@ -94,9 +94,14 @@ impl LaneBorders {
     }
 }
 
-/// Evaluates the record in effect at `ds` (last record with start <= ds).
-fn eval_records(records: &[PolyRecord], ds: f64) -> Option<Lateral> {
-    let i = records.partition_point(|r| r.start <= ds);
+/// Evaluates the record in effect at `ds`: the last record with start <= ds,
+/// or with `left` (limit from below) the last one with start < ds.
+fn eval_records(records: &[PolyRecord], ds: f64, left: bool) -> Option<Lateral> {
+    let i = if left {
+        records.partition_point(|r| r.start < ds)
+    } else {
+        records.partition_point(|r| r.start <= ds)
+    };
     let rec = if i == 0 { records.first()? } else { &records[i - 1] };
     let x = ds - rec.start;
     let [t, dt, ddt] = rec.poly.eval3(x);
@@ -132,26 +137,43 @@ impl Road {
     /// Index of the geometry in effect at s (the last one starting at or
     /// before s), `None` if the road has no geometry.
     pub fn geometry_index_at(&self, s: f64) -> Option<usize> {
+        self.geometry_index_side(s, false)
+    }
+
+    /// Like [`Road::geometry_index_at`]; with `left` the last geometry
+    /// starting strictly before s (the limit from below at a boundary).
+    pub(crate) fn geometry_index_side(&self, s: f64, left: bool) -> Option<usize> {
         if self.geometries.is_empty() {
             return None;
         }
-        let i = self.geometries.partition_point(|g| g.s <= s);
+        let i = if left {
+            self.geometries.partition_point(|g| g.s < s)
+        } else {
+            self.geometries.partition_point(|g| g.s <= s)
+        };
         Some(i.saturating_sub(1))
     }
 
-    /// Reference-line pose at s. s is clamped to `[0, length]` and then to
-    /// the geometry in effect (so beyond the last geometry the pose stays at
-    /// its end). A road without geometry gives the origin.
+    /// Reference-line pose at s. s is clamped to `[0, length]`; where the
+    /// plan view ends before the road length (or has a gap in s), the
+    /// geometry in effect is extended along its end circle / line (see
+    /// [`crate::Geometry::eval_extended`]). A road without geometry gives
+    /// the origin.
     pub fn reference(&self, s: f64) -> RefPose {
+        self.reference_side(s, false)
+    }
+
+    /// [`Road::reference`] with a choice of side at record boundaries.
+    pub(crate) fn reference_side(&self, s: f64, left: bool) -> RefPose {
         let s = if s.is_nan() {
             0.0
         } else {
             s.clamp(0.0, self.length.max(0.0))
         };
-        match self.geometry_index_at(s) {
+        match self.geometry_index_side(s, left) {
             Some(i) => {
                 let g = &self.geometries[i];
-                g.eval(s - g.s)
+                g.eval_extended(s - g.s)
             }
             None => RefPose {
                 x: 0.0,
@@ -166,10 +188,18 @@ impl Road {
     /// Lane offset (t of the centre lane) at s and its derivatives; zero
     /// before the first `<laneOffset>` record or if there is none.
     pub fn lane_offset_lateral(&self, s: f64) -> Lateral {
-        if self.lane_offsets.first().is_some_and(|r| s < r.start) {
+        self.lane_offset_side(s, false)
+    }
+
+    pub(crate) fn lane_offset_side(&self, s: f64, left: bool) -> Lateral {
+        if self
+            .lane_offsets
+            .first()
+            .is_some_and(|r| s < r.start || (left && s <= r.start))
+        {
             return Lateral::default();
         }
-        eval_records(&self.lane_offsets, s).unwrap_or_default()
+        eval_records(&self.lane_offsets, s, left).unwrap_or_default()
     }
 
     /// Lane offset at s.
@@ -211,13 +241,19 @@ impl Road {
     /// lane's outer border from the centre lane, measured outwards (a right
     /// lane whose first border value is negative is taken as a signed t).
     pub fn lane_borders_in_section(&self, idx: usize, s: f64) -> Option<LaneBorders> {
+        self.lane_borders_side(idx, s, false)
+    }
+
+    /// [`Road::lane_borders_in_section`] with a choice of side at record
+    /// boundaries.
+    pub(crate) fn lane_borders_side(&self, idx: usize, s: f64, below: bool) -> Option<LaneBorders> {
         let sec = self.sections.get(idx)?;
         let ds = (s - sec.s).max(0.0);
-        let offset = self.lane_offset_lateral(s);
+        let offset = self.lane_offset_side(s, below);
         let mut lanes = Vec::with_capacity(sec.left.len() + sec.right.len());
-        let left = side_spans(&sec.left, ds, offset, 1.0);
+        let left = side_spans(&sec.left, ds, offset, 1.0, below);
         lanes.extend(left.into_iter().rev());
-        lanes.extend(side_spans(&sec.right, ds, offset, -1.0));
+        lanes.extend(side_spans(&sec.right, ds, offset, -1.0, below));
         Some(LaneBorders {
             s,
             section: idx,
@@ -246,11 +282,11 @@ impl Road {
     }
 }
 
-fn side_spans(lanes: &[Lane], ds: f64, offset: Lateral, sign: f64) -> Vec<LaneSpan> {
+fn side_spans(lanes: &[Lane], ds: f64, offset: Lateral, sign: f64, below: bool) -> Vec<LaneSpan> {
     let mut out = Vec::with_capacity(lanes.len());
     let mut inner = offset;
     for lane in lanes {
-        let outer = outer_border(lane, ds, inner, offset, sign);
+        let outer = outer_border(lane, ds, inner, offset, sign, below);
         out.push(LaneSpan {
             id: lane.id,
             lane_type: lane.lane_type.clone(),
@@ -267,6 +303,16 @@ impl Road {
     /// (without allocating); `None` if the section or lane does not exist.
     /// Same conventions as [`Road::lane_borders_in_section`].
     pub fn lane_lateral(&self, section: usize, lane: i32, s: f64) -> Option<(Lateral, Lateral)> {
+        self.lane_lateral_side(section, lane, s, false)
+    }
+
+    pub(crate) fn lane_lateral_side(
+        &self,
+        section: usize,
+        lane: i32,
+        s: f64,
+        below: bool,
+    ) -> Option<(Lateral, Lateral)> {
         let sec = self.sections.get(section)?;
         let (lanes, sign) = match lane.cmp(&0) {
             std::cmp::Ordering::Greater => (&sec.left, 1.0),
@@ -275,10 +321,10 @@ impl Road {
         };
         let pos = lanes.iter().position(|l| l.id == lane)?;
         let ds = (s - sec.s).max(0.0);
-        let offset = self.lane_offset_lateral(s);
+        let offset = self.lane_offset_side(s, below);
         let mut inner = offset;
         for (i, l) in lanes.iter().enumerate().take(pos + 1) {
-            let outer = outer_border(l, ds, inner, offset, sign);
+            let outer = outer_border(l, ds, inner, offset, sign, below);
             if i == pos {
                 return Some((inner, outer));
             }
@@ -288,15 +334,22 @@ impl Road {
     }
 }
 
-fn outer_border(lane: &Lane, ds: f64, inner: Lateral, offset: Lateral, sign: f64) -> Lateral {
+fn outer_border(
+    lane: &Lane,
+    ds: f64,
+    inner: Lateral,
+    offset: Lateral,
+    sign: f64,
+    below: bool,
+) -> Lateral {
     if !lane.widths.is_empty() {
-        let mut w = eval_records(&lane.widths, ds).unwrap_or_default();
+        let mut w = eval_records(&lane.widths, ds, below).unwrap_or_default();
         if w.t.is_nan() || w.t < 0.0 {
             w = Lateral::default();
         }
         inner.add(w, sign)
     } else if !lane.borders.is_empty() {
-        let b = eval_records(&lane.borders, ds).unwrap_or_default();
+        let b = eval_records(&lane.borders, ds, below).unwrap_or_default();
         let signed = sign < 0.0 && lane.borders[0].poly.a < 0.0;
         if signed {
             offset.add(b, 1.0)

@@ -192,8 +192,9 @@ pub struct RouteLine {
     pub legs: Vec<RouteLeg>,
     /// The drivable area used for the widths.
     pub edges: Edges,
-    /// Largest positional jump between consecutive roads or lane sections
-    /// (metres); such a jump is added to s as a straight step.
+    /// Largest positional jump of the lane centre (metres) between
+    /// consecutive roads, lane sections, or plan-view / lane records that do
+    /// not join exactly; such a jump is added to s as a straight step.
     pub max_joint_gap: f64,
     /// Why the route ended.
     pub end: RouteEnd,
@@ -803,12 +804,17 @@ impl Builder<'_> {
         gl_integrate(a.min(b), a.max(b), |s| Self::speed(road, p, s))
     }
 
+    /// Samples one piece. The piece is cut at every s where curvature or a
+    /// lane polynomial may change (geometry, lane offset, width and border
+    /// record starts); each such interval is evaluated with its own records
+    /// (at its upper end the limit from below is used), so discontinuities
+    /// in the data show up between two samples at the same road s, which are
+    /// merged when they coincide and joined by a straight step otherwise.
     fn add_piece(&mut self, road: &Road, forward: bool, p: &Piece) -> Result<()> {
         let (lo, hi) = (p.s0.min(p.s1), p.s0.max(p.s1));
         if hi - lo < 1e-9 {
             return Ok(());
         }
-        // Breakpoints where curvature or lane polynomials change.
         let mut bps: Vec<f64> = vec![lo, hi];
         bps.extend(road.geometries.iter().map(|g| g.s));
         bps.extend(road.lane_offsets.iter().map(|r| r.start));
@@ -831,9 +837,10 @@ impl Builder<'_> {
         if !forward {
             pts.reverse();
         }
-        self.emit(road, forward, p, pts[0], 0.0, true)?;
         for w in pts.windows(2) {
             let (a, b) = (w[0], w[1]);
+            // `a` is the interval's upper end when going backwards.
+            self.emit(road, forward, p, a, !forward, None)?;
             let mid = 0.5 * (a + b);
             let vmax = Self::speed(road, p, a)
                 .max(Self::speed(road, p, mid))
@@ -849,32 +856,54 @@ impl Builder<'_> {
             let mut prev = a;
             for i in 1..=n {
                 let s = if i == n { b } else { a + (b - a) * i as f64 / n as f64 };
-                self.refine(road, forward, p, prev, s, 0)?;
+                // The last point is the upper end when going forwards.
+                let below = i == n && forward;
+                self.refine(road, forward, p, prev, s, below, 0)?;
                 prev = s;
             }
         }
         Ok(())
     }
 
-    fn refine(&mut self, road: &Road, forward: bool, p: &Piece, a: f64, b: f64, depth: u32) -> Result<()> {
+    #[allow(clippy::too_many_arguments)]
+    fn refine(
+        &mut self,
+        road: &Road,
+        forward: bool,
+        p: &Piece,
+        a: f64,
+        b: f64,
+        below: bool,
+        depth: u32,
+    ) -> Result<()> {
         let len = Self::arc(road, p, a, b);
         if len > self.opts.step * (1.0 + 1e-9) && depth < 40 {
             let m = 0.5 * (a + b);
-            self.refine(road, forward, p, a, m, depth + 1)?;
-            return self.refine(road, forward, p, m, b, depth + 1);
+            self.refine(road, forward, p, a, m, false, depth + 1)?;
+            return self.refine(road, forward, p, m, b, below, depth + 1);
         }
         if self.samples.len() >= MAX_SAMPLES {
             return Err(Error::BadRoute(format!("route exceeds {MAX_SAMPLES} samples")));
         }
-        self.emit(road, forward, p, b, len, false)
+        self.emit(road, forward, p, b, below, Some(len))
     }
 
-    /// Appends the sample at road s `s`, `ds` lane-centre metres after the
-    /// previous one (`first`: first sample of a piece, joined to the previous
-    /// piece by a straight step).
-    fn emit(&mut self, road: &Road, forward: bool, p: &Piece, s: f64, ds: f64, first: bool) -> Result<()> {
-        let r = road.reference(s);
-        let borders = road.lane_borders_in_section(p.section, s);
+    /// Appends the sample at road s `s` (`below`: evaluate records as the
+    /// limit from below). `ds`: lane-centre arc length from the previous
+    /// sample; `None` for the first sample of an interval, which is merged
+    /// with the previous sample if they coincide and otherwise joined to it
+    /// by a straight step.
+    fn emit(
+        &mut self,
+        road: &Road,
+        forward: bool,
+        p: &Piece,
+        s: f64,
+        below: bool,
+        ds: Option<f64>,
+    ) -> Result<()> {
+        let r = road.reference_side(s, below);
+        let borders = road.lane_borders_side(p.section, s, below);
         let c = borders
             .as_ref()
             .and_then(|b| b.lane(p.lane))
@@ -900,21 +929,25 @@ impl Builder<'_> {
         } else {
             ((c.t - tr).max(0.0), (tl - c.t).max(0.0))
         };
-        let mut s_route = self.length() + ds;
-        if let Some(prev) = self.samples.last() {
-            heading = prev.heading + wrap(heading - prev.heading);
-            if first {
+        let s_route = match (self.samples.last(), ds) {
+            (None, _) => {
+                heading = wrap(heading);
+                0.0
+            }
+            (Some(prev), Some(ds)) => {
+                heading = prev.heading + wrap(heading - prev.heading);
+                prev.s + ds
+            }
+            (Some(prev), None) => {
+                heading = prev.heading + wrap(heading - prev.heading);
                 let gap = (x - prev.x).hypot(y - prev.y);
                 if gap < 1e-6 {
                     return Ok(());
                 }
                 self.max_joint_gap = self.max_joint_gap.max(gap);
-                s_route = prev.s + gap;
+                prev.s + gap
             }
-        } else {
-            heading = wrap(heading);
-            s_route = 0.0;
-        }
+        };
         self.samples.push(RouteSample {
             s: s_route,
             x,
