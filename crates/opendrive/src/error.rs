@@ -46,7 +46,7 @@ pub enum Error {
     #[error("{at}: missing required attribute '{attribute}'")]
     MissingAttribute {
         /// The element lacking the attribute.
-        at: Location,
+        at: Box<Location>,
         /// Name of the attribute.
         attribute: String,
     },
@@ -55,7 +55,7 @@ pub enum Error {
     #[error("{at}: attribute '{attribute}' has invalid value '{value}' ({expected})")]
     InvalidAttribute {
         /// The element carrying the attribute.
-        at: Location,
+        at: Box<Location>,
         /// Name of the attribute.
         attribute: String,
         /// The offending value as written in the file.
@@ -67,15 +67,17 @@ pub enum Error {
     #[error("{at}: missing required child element <{child}>")]
     MissingElement {
         /// The parent element.
-        at: Location,
+        at: Box<Location>,
         /// Tag of the missing child.
         child: String,
     },
     /// A `<geometry>` holds no known geometry kind.
-    #[error("{at}: unknown geometry kind <{kind}> (expected line, arc, spiral, poly3 or paramPoly3)")]
+    #[error(
+        "{at}: unknown geometry kind <{kind}> (expected line, arc, spiral, poly3 or paramPoly3)"
+    )]
     UnknownGeometry {
         /// The `<geometry>` element.
-        at: Location,
+        at: Box<Location>,
         /// Tag of the child found (empty if there is none).
         kind: String,
     },
@@ -83,7 +85,7 @@ pub enum Error {
     #[error("{at}: {message}")]
     Invalid {
         /// The element concerned.
-        at: Location,
+        at: Box<Location>,
         /// Explanation.
         message: String,
     },

@@ -153,7 +153,10 @@ pub struct RefPose {
 enum Cache {
     None,
     /// Spiral: start point of each sub-interval of length `h`.
-    Spiral { h: f64, nodes: Vec<(f64, f64)> },
+    Spiral {
+        h: f64,
+        nodes: Vec<(f64, f64)>,
+    },
     /// poly3 / paramPoly3: parameter and cumulative arc length at each table node.
     Curve {
         u: Cubic,
@@ -469,7 +472,8 @@ impl Geometry {
         }
         let cross = u1 * v2 - v1 * u2;
         let k = cross / (sp2 * sp);
-        let dk_dp = (u1 * v3 - v1 * u3) / (sp2 * sp) - 3.0 * cross * (u1 * u2 + v1 * v2) / (sp2 * sp2 * sp);
+        let dk_dp =
+            (u1 * v3 - v1 * u3) / (sp2 * sp) - 3.0 * cross * (u1 * u2 + v1 * v2) / (sp2 * sp2 * sp);
         RefPose {
             x,
             y,

@@ -3,7 +3,9 @@
 use std::fmt;
 
 use crate::geometry::GeometryKind;
-use crate::network::{Connection, ContactPoint, ElementType, LaneType, Network, RoadLink, TrafficRule};
+use crate::network::{
+    Connection, ContactPoint, ElementType, LaneType, Network, RoadLink, TrafficRule,
+};
 
 /// Number of plan-view geometries of each kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -58,7 +58,9 @@ pub mod routes {}
 
 pub use error::{Error, Location, Result};
 pub use geometry::{Cubic, Geometry, GeometryKind, PRange, RefPose, DEGENERATE_LENGTH};
-pub use info::{network_info, GeometryCounts, JunctionInfo, LaneInfo, NetworkInfo, RoadInfo, SectionInfo};
+pub use info::{
+    network_info, GeometryCounts, JunctionInfo, LaneInfo, NetworkInfo, RoadInfo, SectionInfo,
+};
 pub use network::{
     Connection, ContactPoint, ElementType, Header, Junction, Lane, LaneLink, LaneSection, LaneType,
     Network, PolyRecord, Road, RoadLink, TrafficRule,
@@ -66,6 +68,7 @@ pub use network::{
 pub use parse::{parse_file, parse_str, parse_str_with, ParseOptions};
 pub use road::{offset_curve_curvature, offset_curve_speed, LaneBorders, LaneSpan, Lateral};
 pub use route::{
-    build_route, Edges, LaneRef, RouteEnd, RouteLeg, RouteLine, RouteOptions, RouteSample, RouteSpec,
+    build_route, Edges, LaneRef, RouteEnd, RouteLeg, RouteLine, RouteOptions, RouteSample,
+    RouteSpec,
 };
 pub use svg::network_svg;

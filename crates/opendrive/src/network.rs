@@ -365,10 +365,7 @@ impl Network {
         roads: Vec<Road>,
         junctions: Vec<Junction>,
     ) -> Self {
-        let rule = roads
-            .first()
-            .map(|r| r.rule)
-            .unwrap_or(TrafficRule::Rht);
+        let rule = roads.first().map(|r| r.rule).unwrap_or(TrafficRule::Rht);
         let road_index = roads
             .iter()
             .enumerate()

@@ -7,8 +7,8 @@ use roxmltree::{Document, Node};
 use crate::error::{Error, Location, Result};
 use crate::geometry::{Cubic, Geometry, GeometryKind, PRange};
 use crate::network::{
-    Connection, ContactPoint, ElementType, Header, Junction, Lane, LaneLink, LaneSection,
-    LaneType, Network, PolyRecord, Road, RoadLink, TrafficRule,
+    Connection, ContactPoint, ElementType, Header, Junction, Lane, LaneLink, LaneSection, LaneType,
+    Network, PolyRecord, Road, RoadLink, TrafficRule,
 };
 
 /// Options of [`parse_str_with`].
@@ -68,12 +68,12 @@ fn first<'a, 'input>(node: Node<'a, 'input>, tag: &'static str) -> Option<Node<'
 }
 
 impl<'a, 'input> Parser<'a, 'input> {
-    fn loc(&self, node: Node, road: Option<&str>) -> Location {
-        Location {
+    fn loc(&self, node: Node, road: Option<&str>) -> Box<Location> {
+        Box::new(Location {
             element: node.tag_name().name().to_string(),
             road: road.map(str::to_string),
             line: self.doc.text_pos_at(node.range().start).row,
-        }
+        })
     }
 
     fn req<'n>(&self, node: Node<'n, 'input>, attr: &str, road: Option<&str>) -> Result<&'n str> {
@@ -83,7 +83,14 @@ impl<'a, 'input> Parser<'a, 'input> {
         })
     }
 
-    fn invalid(&self, node: Node, attr: &str, value: &str, expected: &str, road: Option<&str>) -> Error {
+    fn invalid(
+        &self,
+        node: Node,
+        attr: &str,
+        value: &str,
+        expected: &str,
+        road: Option<&str>,
+    ) -> Error {
         Error::InvalidAttribute {
             at: self.loc(node, road),
             attribute: attr.to_string(),
@@ -283,7 +290,12 @@ impl<'a, 'input> Parser<'a, 'input> {
         ))
     }
 
-    fn contact_point(&self, n: Node, attr: &str, road: Option<&str>) -> Result<Option<ContactPoint>> {
+    fn contact_point(
+        &self,
+        n: Node,
+        attr: &str,
+        road: Option<&str>,
+    ) -> Result<Option<ContactPoint>> {
         match n.attribute(attr) {
             None => Ok(None),
             Some(v) => match v.trim().to_ascii_lowercase().as_str() {
@@ -346,7 +358,13 @@ impl<'a, 'input> Parser<'a, 'input> {
                         "arclength" => PRange::ArcLength,
                         "normalized" => PRange::Normalized,
                         _ => {
-                            return Err(self.invalid(c, "pRange", v, "arcLength or normalized", road))
+                            return Err(self.invalid(
+                                c,
+                                "pRange",
+                                v,
+                                "arcLength or normalized",
+                                road,
+                            ))
                         }
                     },
                 };
@@ -363,7 +381,14 @@ impl<'a, 'input> Parser<'a, 'input> {
                 })
             }
         };
-        Ok(Geometry::new(s, x - origin.0, y - origin.1, hdg, length, kind))
+        Ok(Geometry::new(
+            s,
+            x - origin.0,
+            y - origin.1,
+            hdg,
+            length,
+            kind,
+        ))
     }
 
     fn section(&self, sec: Node, road: Option<&str>) -> Result<LaneSection> {
@@ -400,7 +425,7 @@ impl<'a, 'input> Parser<'a, 'input> {
             }
         }
         left.sort_by_key(|l| l.id);
-        right.sort_by_key(|l| -l.id);
+        right.sort_by_key(|l| std::cmp::Reverse(l.id));
         Ok(LaneSection {
             s,
             single_side,

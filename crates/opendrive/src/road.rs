@@ -102,7 +102,11 @@ fn eval_records(records: &[PolyRecord], ds: f64, left: bool) -> Option<Lateral> 
     } else {
         records.partition_point(|r| r.start <= ds)
     };
-    let rec = if i == 0 { records.first()? } else { &records[i - 1] };
+    let rec = if i == 0 {
+        records.first()?
+    } else {
+        &records[i - 1]
+    };
     let x = ds - rec.start;
     let [t, dt, ddt] = rec.poly.eval3(x);
     Some(Lateral { t, dt, ddt })

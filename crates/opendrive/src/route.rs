@@ -317,7 +317,14 @@ fn next_section_lane(road: &Road, sec: usize, lane: i32, forward: bool) -> Optio
             });
             match back {
                 Some(l) => Some(l.id),
-                None => nsec.lane(lane).map(|l| l.id),
+                // Same id, unless that lane says it continues another one.
+                None => nsec
+                    .lane(lane)
+                    .filter(|l| {
+                        let b = if forward { l.predecessor } else { l.successor };
+                        b.is_none_or(|b| b == lane || b == 0)
+                    })
+                    .map(|l| l.id),
             }
         }
     }?;
@@ -330,11 +337,13 @@ fn next_section_lane(road: &Road, sec: usize, lane: i32, forward: bool) -> Optio
 
 /// Walks one road from `entry_s` in the lane's direction.
 fn traverse(road: &Road, lane: i32, forward: bool, entry_s: f64) -> Result<(Vec<Piece>, RoadEnd)> {
-    let mut sec = road.section_index_at(entry_s).ok_or_else(|| Error::UnknownLane {
-        road: road.id.clone(),
-        lane,
-        s: entry_s,
-    })?;
+    let mut sec = road
+        .section_index_at(entry_s)
+        .ok_or_else(|| Error::UnknownLane {
+            road: road.id.clone(),
+            lane,
+            s: entry_s,
+        })?;
     if !forward && entry_s >= road.length {
         sec = road.sections.len() - 1;
     }
@@ -445,9 +454,9 @@ fn candidates(net: &Network, ri: usize, lane: i32, forward: bool) -> Result<Vec<
             let mut lane2 = lane_link;
             if lane2.is_none() {
                 // A lane of the next road that links back to ours.
-                let back_links_us = r2
-                    .link_at(cp)
-                    .is_some_and(|l| l.element_type == ElementType::Road && l.element_id == road.id);
+                let back_links_us = r2.link_at(cp).is_some_and(|l| {
+                    l.element_type == ElementType::Road && l.element_id == road.id
+                });
                 if back_links_us {
                     lane2 = entry_section(r2, enter_forward)
                         .and_then(|i| r2.sections.get(i))
@@ -554,15 +563,19 @@ pub fn build_route(net: &Network, spec: &RouteSpec, opts: &RouteOptions) -> Resu
     };
     let follow = matches!(spec, RouteSpec::Follow(_));
 
-    let ri = net.road_idx(&start.road).ok_or_else(|| Error::UnknownRoad {
-        road: start.road.clone(),
-    })?;
+    let ri = net
+        .road_idx(&start.road)
+        .ok_or_else(|| Error::UnknownRoad {
+            road: start.road.clone(),
+        })?;
     let road = &net.roads[ri];
-    let forward = road.drives_forward(start.lane).ok_or_else(|| Error::NotDrivable {
-        road: road.id.clone(),
-        lane: 0,
-        reason: "the centre lane has no width".into(),
-    })?;
+    let forward = road
+        .drives_forward(start.lane)
+        .ok_or_else(|| Error::NotDrivable {
+            road: road.id.clone(),
+            lane: 0,
+            reason: "the centre lane has no width".into(),
+        })?;
     let entry_s = match opts.start_s {
         Some(s) if s.is_finite() && (0.0..=road.length).contains(&s) => s,
         Some(s) => {
@@ -586,6 +599,7 @@ pub fn build_route(net: &Network, spec: &RouteSpec, opts: &RouteOptions) -> Resu
         samples: Vec::new(),
         legs: Vec::new(),
         max_joint_gap: 0.0,
+        limit: opts.max_length.unwrap_or(f64::INFINITY),
     };
     let mut visited: HashSet<(usize, i32, bool)> = HashSet::new();
     let mut cur = Candidate {
@@ -656,7 +670,11 @@ pub fn build_route(net: &Network, spec: &RouteSpec, opts: &RouteOptions) -> Resu
                 1 => matching[0].clone(),
                 0 => {
                     let reason = if cands.is_empty() {
-                        let end_name = if cur.forward { "successor" } else { "predecessor" };
+                        let end_name = if cur.forward {
+                            "successor"
+                        } else {
+                            "predecessor"
+                        };
                         match road.link_at(if cur.forward {
                             ContactPoint::End
                         } else {
@@ -736,7 +754,8 @@ fn truncate(line: &mut RouteLine, m: f64) {
     let keep = line.samples.partition_point(|p| p.s < m);
     line.samples.truncate(keep);
     line.samples.push(last);
-    line.legs.retain(|l| l.route_s_start < m || l.route_s_start == 0.0);
+    line.legs
+        .retain(|l| l.route_s_start < m || l.route_s_start == 0.0);
     if let Some(l) = line.legs.last_mut() {
         if l.route_s_end > m {
             l.route_s_end = m;
@@ -753,6 +772,8 @@ struct Builder<'a> {
     samples: Vec<RouteSample>,
     legs: Vec<RouteLeg>,
     max_joint_gap: f64,
+    /// Stop sampling once the route is this long.
+    limit: f64,
 }
 
 /// Lane-centre lateral coordinate of a lane at s (in a given section).
@@ -770,9 +791,15 @@ impl Builder<'_> {
     fn add_leg(&mut self, ri: usize, forward: bool, pieces: &[Piece]) -> Result<()> {
         let road = &self.net.roads[ri];
         let route_s_start = self.length();
+        let mut used = 0;
         for p in pieces {
+            if self.length() >= self.limit {
+                break;
+            }
             self.add_piece(road, forward, p)?;
+            used += 1;
         }
+        let pieces = &pieces[..used.max(1).min(pieces.len())];
         let (Some(first), Some(last)) = (pieces.first(), pieces.last()) else {
             return Ok(());
         };
@@ -820,7 +847,12 @@ impl Builder<'_> {
         bps.extend(road.lane_offsets.iter().map(|r| r.start));
         if let Some(sec) = road.sections.get(p.section) {
             for l in sec.left.iter().chain(sec.right.iter()) {
-                bps.extend(l.widths.iter().chain(l.borders.iter()).map(|r| sec.s + r.start));
+                bps.extend(
+                    l.widths
+                        .iter()
+                        .chain(l.borders.iter())
+                        .map(|r| sec.s + r.start),
+                );
             }
         }
         bps.retain(|&s| s >= lo && s <= hi);
@@ -846,7 +878,12 @@ impl Builder<'_> {
                 .max(Self::speed(road, p, mid))
                 .max(Self::speed(road, p, b));
             let est = (b - a).abs() * vmax;
-            let n = ((est / self.opts.step).ceil().max(1.0)).min(1e7) as usize;
+            let q = (est / self.opts.step).ceil();
+            let n = if q.is_nan() {
+                1
+            } else {
+                q.clamp(1.0, 1e7) as usize
+            };
             if self.samples.len() + n > MAX_SAMPLES {
                 return Err(Error::BadRoute(format!(
                     "route exceeds {MAX_SAMPLES} samples (road '{}')",
@@ -855,11 +892,18 @@ impl Builder<'_> {
             }
             let mut prev = a;
             for i in 1..=n {
-                let s = if i == n { b } else { a + (b - a) * i as f64 / n as f64 };
+                let s = if i == n {
+                    b
+                } else {
+                    a + (b - a) * i as f64 / n as f64
+                };
                 // The last point is the upper end when going forwards.
                 let below = i == n && forward;
                 self.refine(road, forward, p, prev, s, below, 0)?;
                 prev = s;
+                if self.length() >= self.limit {
+                    return Ok(());
+                }
             }
         }
         Ok(())
@@ -883,7 +927,9 @@ impl Builder<'_> {
             return self.refine(road, forward, p, m, b, below, depth + 1);
         }
         if self.samples.len() >= MAX_SAMPLES {
-            return Err(Error::BadRoute(format!("route exceeds {MAX_SAMPLES} samples")));
+            return Err(Error::BadRoute(format!(
+                "route exceeds {MAX_SAMPLES} samples"
+            )));
         }
         self.emit(road, forward, p, b, below, Some(len))
     }
@@ -986,7 +1032,9 @@ fn edges(b: &LaneBorders, lane: i32, mode: Edges) -> (f64, f64) {
         let l = &b.lanes[i];
         match mode {
             Edges::Lane => false,
-            Edges::Carriageway => l.id.signum() == lane.signum() && l.lane_type == LaneType::Driving,
+            Edges::Carriageway => {
+                l.id.signum() == lane.signum() && l.lane_type == LaneType::Driving
+            }
             Edges::Road => l.lane_type.is_paved(),
         }
     };

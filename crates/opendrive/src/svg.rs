@@ -64,8 +64,16 @@ pub fn network_svg(net: &Network) -> String {
                     }
                 }
             }
-            lines.extend(border_lines.into_iter().map(|pts| Line { pts, dashed: false }));
-            lines.extend(center_lines.into_iter().map(|pts| Line { pts, dashed: true }));
+            lines.extend(
+                border_lines
+                    .into_iter()
+                    .map(|pts| Line { pts, dashed: false }),
+            );
+            lines.extend(
+                center_lines
+                    .into_iter()
+                    .map(|pts| Line { pts, dashed: true }),
+            );
         }
         if road.sections.is_empty() && !road.geometries.is_empty() {
             let n = ((road.length / DRAW_STEP).ceil().max(1.0) as usize).min(MAX_PTS);
@@ -113,7 +121,10 @@ pub fn network_svg(net: &Network) -> String {
         o,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{px_w:.0}" height="{px_h:.0}" viewBox="0 0 {w:.3} {h:.3}">"#
     );
-    let _ = writeln!(o, r#"<rect x="0" y="0" width="{w:.3}" height="{h:.3}" fill="white"/>"#);
+    let _ = writeln!(
+        o,
+        r#"<rect x="0" y="0" width="{w:.3}" height="{h:.3}" fill="white"/>"#
+    );
     let _ = writeln!(
         o,
         r##"<g fill="none" stroke="#888888" stroke-width="{stroke:.4}" stroke-linejoin="round">"##

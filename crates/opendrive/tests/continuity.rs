@@ -5,7 +5,9 @@
 mod common;
 
 use common::{angle_diff, clothoid_fresnel, doc, simple_lanes};
-use tractrix_opendrive::{parse_file, parse_str, Geometry, GeometryKind, Network, DEGENERATE_LENGTH};
+use tractrix_opendrive::{
+    parse_file, parse_str, Geometry, GeometryKind, Network, DEGENERATE_LENGTH,
+};
 
 #[derive(Debug, Default, Clone, Copy)]
 struct Worst {
@@ -57,7 +59,11 @@ fn closed_form_end(g: &Geometry) -> Option<(f64, f64, f64)> {
 /// End point of a spiral record by the Fresnel power series, where that
 /// series is well conditioned.
 fn spiral_end_by_fresnel(g: &Geometry) -> Option<(f64, f64)> {
-    let GeometryKind::Spiral { curv_start, curv_end } = g.kind else {
+    let GeometryKind::Spiral {
+        curv_start,
+        curv_end,
+    } = g.kind
+    else {
         return None;
     };
     if g.length < DEGENERATE_LENGTH {
@@ -107,16 +113,26 @@ fn every_real_file_is_continuous() {
                 if let Some((cx, cy, ch)) = closed_form_end(g) {
                     let err = (e.x - cx).hypot(e.y - cy).max(angle_diff(e.hdg, ch).abs());
                     if err > 1e-9 {
-                        failures.push(format!("{name} road {}: closed-form mismatch {err:e}", road.id));
+                        failures.push(format!(
+                            "{name} road {}: closed-form mismatch {err:e}",
+                            road.id
+                        ));
                     }
                     if d > 2e-3 || dh > 2e-4 {
-                        failures.push(format!("{name} road {}: {} gap {d:e} m {dh:e} rad", road.id, g.kind.tag()));
+                        failures.push(format!(
+                            "{name} road {}: {} gap {d:e} m {dh:e} rad",
+                            road.id,
+                            g.kind.tag()
+                        ));
                     }
                 } else {
                     if let Some((ix, iy)) = spiral_end_by_fresnel(g) {
                         let err = (e.x - ix).hypot(e.y - iy);
                         if err > 1e-8 {
-                            failures.push(format!("{name} road {}: spiral vs Fresnel {err:e}", road.id));
+                            failures.push(format!(
+                                "{name} road {}: spiral vs Fresnel {err:e}",
+                                road.id
+                            ));
                         }
                         fresnel_checked += 1;
                     }
@@ -124,7 +140,11 @@ fn every_real_file_is_continuous() {
                     numeric.hdg = numeric.hdg.max(dh);
                     numeric.pairs += 1;
                     if d > 1e-3 || dh > 1e-4 {
-                        failures.push(format!("{name} road {}: {} gap {d:e} m {dh:e} rad", road.id, g.kind.tag()));
+                        failures.push(format!(
+                            "{name} road {}: {} gap {d:e} m {dh:e} rad",
+                            road.id,
+                            g.kind.tag()
+                        ));
                     }
                 }
             }
@@ -175,7 +195,10 @@ fn road_xml(records: &[(f64, f64, f64, f64, String)], end: (f64, f64, f64)) -> S
 fn check_continuous(xml: &str, what: &str) {
     let net = parse_str(xml).unwrap();
     let w = worst_gaps(&net);
-    println!("{what}: worst position gap {:.3e} m, heading gap {:.3e} rad", w.pos, w.hdg);
+    println!(
+        "{what}: worst position gap {:.3e} m, heading gap {:.3e} rad",
+        w.pos, w.hdg
+    );
     assert!(w.pos < 1e-9, "{what}: {w:?}");
     assert!(w.hdg < 1e-10, "{what}: {w:?}");
 }
@@ -192,10 +215,16 @@ fn line_and_arc_records_chain() {
     let (x1, y1) = (x0 + 20.0 * h0.cos(), y0 + 20.0 * h0.sin());
     let (k, l): (f64, f64) = (0.04, 30.0);
     let h1 = h0 + k * l;
-    let (x2, y2) = (x1 + (h1.sin() - h0.sin()) / k, y1 - (h1.cos() - h0.cos()) / k);
+    let (x2, y2) = (
+        x1 + (h1.sin() - h0.sin()) / k,
+        y1 - (h1.cos() - h0.cos()) / k,
+    );
     let (k2, l2): (f64, f64) = (-0.1, 12.0);
     let h2 = h1 + k2 * l2;
-    let (x3, y3) = (x2 + (h2.sin() - h1.sin()) / k2, y2 - (h2.cos() - h1.cos()) / k2);
+    let (x3, y3) = (
+        x2 + (h2.sin() - h1.sin()) / k2,
+        y2 - (h2.cos() - h1.cos()) / k2,
+    );
     let xml = road_xml(
         &[
             (x0, y0, h0, 20.0, "<line/>".into()),
@@ -258,7 +287,13 @@ fn poly3_record_chains_using_arc_length_not_u() {
     let (x1, y1) = place(x0, y0, h0, u_end, v_end);
     let h1 = h0 + (b + 2.0 * c * u_end + 3.0 * d * u_end * u_end).atan();
     let xml = road_xml(
-        &[(x0, y0, h0, len, format!(r#"<poly3 a="{a}" b="{b}" c="{c}" d="{d}"/>"#))],
+        &[(
+            x0,
+            y0,
+            h0,
+            len,
+            format!(r#"<poly3 a="{a}" b="{b}" c="{c}" d="{d}"/>"#),
+        )],
         (x1, y1, h1),
     );
     check_continuous(&xml, "poly3");
@@ -326,7 +361,11 @@ fn param_poly3_records_chain_both_p_ranges() {
         acc += (p.x - prev.x).hypot(p.y - prev.y);
         prev = p;
     }
-    assert!((acc - 0.5 * l2).abs() < 1e-4, "chord sum {acc} vs {}", 0.5 * l2);
+    assert!(
+        (acc - 0.5 * l2).abs() < 1e-4,
+        "chord sum {acc} vs {}",
+        0.5 * l2
+    );
 }
 
 #[test]
@@ -346,7 +385,9 @@ fn degenerate_geometries_are_points_without_nan() {
     for g in &road.geometries {
         for ds in [0.0, 1e-12, g.length, 1.0] {
             let p = g.eval(ds);
-            assert!(p.x.is_finite() && p.y.is_finite() && p.hdg.is_finite() && p.curvature.is_finite());
+            assert!(
+                p.x.is_finite() && p.y.is_finite() && p.hdg.is_finite() && p.curvature.is_finite()
+            );
         }
     }
     let p = road.reference(5.0);

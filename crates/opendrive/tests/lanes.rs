@@ -39,7 +39,10 @@ fn test_road() -> Network {
 
 fn borders(net: &Network, s: f64) -> Vec<(i32, f64, f64)> {
     let b = net.roads[0].lane_borders(s).unwrap();
-    b.lanes.iter().map(|l| (l.id, l.inner.t, l.outer.t)).collect()
+    b.lanes
+        .iter()
+        .map(|l| (l.id, l.inner.t, l.outer.t))
+        .collect()
 }
 
 #[test]
@@ -182,9 +185,17 @@ fn lateral_derivatives_match_finite_differences() {
         let s0 = r.lane_borders(s).unwrap();
         let sm = r.lane_borders(s - h).unwrap();
         for i in 0..s0.lanes.len() {
-            let (a, b, c) = (sm.lanes[i].outer.t, s0.lanes[i].outer.t, sp.lanes[i].outer.t);
+            let (a, b, c) = (
+                sm.lanes[i].outer.t,
+                s0.lanes[i].outer.t,
+                sp.lanes[i].outer.t,
+            );
             assert_abs_diff_eq!(s0.lanes[i].outer.dt, (c - a) / (2.0 * h), epsilon = 1e-7);
-            assert_abs_diff_eq!(s0.lanes[i].outer.ddt, (c - 2.0 * b + a) / (h * h), epsilon = 1e-4);
+            assert_abs_diff_eq!(
+                s0.lanes[i].outer.ddt,
+                (c - 2.0 * b + a) / (h * h),
+                epsilon = 1e-4
+            );
         }
     }
 }

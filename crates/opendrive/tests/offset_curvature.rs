@@ -49,7 +49,12 @@ fn formula_matches_finite_differences_on_a_clothoid() {
     let mut worst: f64 = 0.0;
     for i in 1..40 {
         let s = 2.0 * i as f64;
-        let (p0, p1, p2, p3) = (p(s - 1.5 * h), p(s - 0.5 * h), p(s + 0.5 * h), p(s + 1.5 * h));
+        let (p0, p1, p2, p3) = (
+            p(s - 1.5 * h),
+            p(s - 0.5 * h),
+            p(s + 0.5 * h),
+            p(s + 1.5 * h),
+        );
         let th_a = (p1.1 - p0.1).atan2(p1.0 - p0.0);
         let th_b = (p3.1 - p2.1).atan2(p3.0 - p2.0);
         // arc length between the two chord midpoints
@@ -107,6 +112,11 @@ fn route_curvature_matches_sampled_positions() {
         assert!(worst < 1e-5, "lane {lane}: {worst}");
         // Left lane is driven backwards: the road turns left, so it turns right.
         let mid = &sm[sm.len() / 2];
-        assert_eq!(mid.curvature > 0.0, lane < 0, "lane {lane}: {}", mid.curvature);
+        assert_eq!(
+            mid.curvature > 0.0,
+            lane < 0,
+            "lane {lane}: {}",
+            mid.curvature
+        );
     }
 }

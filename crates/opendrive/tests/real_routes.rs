@@ -23,7 +23,9 @@ fn route_for(file: &str) -> Option<RouteSpec> {
         "odr_hairpins_r10_loop.xodr" => f("1", -1),
         "odr_poly3_border_kopplerstrasse.xodr" => f("24000000009", -1),
         "odr_roundabout_compact_roadrunner.xodr" => roads("0", -1, &["17", "9", "10"]),
-        "odr_roundabout_two_lane_r20.xodr" => roads("114", 1, &["100", "119", "103", "101", "105", "117"]),
+        "odr_roundabout_two_lane_r20.xodr" => {
+            roads("114", 1, &["100", "119", "103", "101", "105", "117"])
+        }
         "odr_smoke_curve_r100.xodr" => f("0", -1),
         "odr_smoke_straight_500m.xodr" => f("1", -1),
         "odr_urban_junction_fabriksgatan.xodr" => roads("0", 1, &["8", "1"]),
@@ -102,7 +104,11 @@ fn every_driving_lane_of_every_file_routes() {
                     ..Default::default()
                 };
                 let what = format!("{name} road {} lane {}", road.id, lane.id);
-                let line = match build_route(&net, &RouteSpec::Follow(LaneRef::new(&road.id, lane.id)), &opts) {
+                let line = match build_route(
+                    &net,
+                    &RouteSpec::Follow(LaneRef::new(&road.id, lane.id)),
+                    &opts,
+                ) {
                     Ok(l) => l,
                     Err(e) => panic!("{what}: {e}"),
                 };

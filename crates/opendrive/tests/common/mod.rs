@@ -162,7 +162,16 @@ pub fn check_route(
     let mut rc = RouteCheck::default();
     assert_eq!(sm[0].s, 0.0, "{what}");
     for (i, p) in sm.iter().enumerate() {
-        for v in [p.s, p.x, p.y, p.heading, p.curvature, p.left_width, p.right_width, p.road_s] {
+        for v in [
+            p.s,
+            p.x,
+            p.y,
+            p.heading,
+            p.curvature,
+            p.left_width,
+            p.right_width,
+            p.road_s,
+        ] {
             assert!(v.is_finite(), "{what}: sample {i} not finite: {p:?}");
         }
         assert!(p.left_width >= 0.0 && p.right_width >= 0.0, "{what}: {p:?}");
@@ -184,18 +193,29 @@ pub fn check_route(
     for i in 1..sm.len() {
         let (a, b) = (&sm[i - 1], &sm[i]);
         let ds = b.s - a.s;
-        assert!(ds > 0.0, "{what}: s not increasing at {i}: {} -> {}", a.s, b.s);
+        assert!(
+            ds > 0.0,
+            "{what}: s not increasing at {i}: {} -> {}",
+            a.s,
+            b.s
+        );
         let chord = (b.x - a.x).hypot(b.y - a.y);
         // (files have gaps of up to ~1 mm between geometry records; s does not
         // include those jumps)
-        assert!(chord <= ds * (1.0 + 1e-6) + 2e-3, "{what}: chord {chord} > ds {ds} at {i}");
+        assert!(
+            chord <= ds * (1.0 + 1e-6) + 2e-3,
+            "{what}: chord {chord} > ds {ds} at {i}"
+        );
         let joint = a.road_id != b.road_id || a.lane != b.lane;
         let dth = b.heading - a.heading;
         if joint {
             rc.joints += 1;
             rc.worst_joint_heading = rc.worst_joint_heading.max(dth.abs());
         } else {
-            assert!(ds <= step * (1.0 + 1e-6), "{what}: spacing {ds} > {step} at {i}");
+            assert!(
+                ds <= step * (1.0 + 1e-6),
+                "{what}: spacing {ds} > {step} at {i}"
+            );
         }
         let (klo, khi) = (a.curvature.min(b.curvature), a.curvature.max(b.curvature));
         let rate = dth / ds;
@@ -212,7 +232,10 @@ pub fn check_route(
             let allowance = a.curvature.abs().max(b.curvature.abs()) * ds + 2e-3;
             let e = (dth.abs() - allowance).max(0.0);
             if e > 0.0 {
-                assert!(dth.abs() < 0.2, "{what}: kink of {dth} rad at joint {i}: {a:?} {b:?}");
+                assert!(
+                    dth.abs() < 0.2,
+                    "{what}: kink of {dth} rad at joint {i}: {a:?} {b:?}"
+                );
                 rc.kinks += 1;
                 rc.worst_kink = rc.worst_kink.max(dth.abs());
             }
@@ -221,7 +244,12 @@ pub fn check_route(
         let road = net.road(&b.road_id).unwrap();
         let at_boundary = is_record_boundary(road, b.road_s) || is_record_boundary(road, a.road_s);
         if excess > 1e-6 && at_boundary {
-            assert!(excess < 0.2, "{what}: kink of {excess} rad at road {} s={}", b.road_id, b.road_s);
+            assert!(
+                excess < 0.2,
+                "{what}: kink of {excess} rad at road {} s={}",
+                b.road_id,
+                b.road_s
+            );
             rc.kinks += 1;
             rc.worst_kink = rc.worst_kink.max(excess);
             continue;
