@@ -345,8 +345,9 @@ pub struct Network {
     /// File coordinates of the local frame's origin (by default the start
     /// point of the first geometry in the file).
     pub origin: (f64, f64),
-    /// The file's traffic rule: the `rule` of the first road that has one,
-    /// RHT otherwise.
+    /// The file's traffic rule: as parsed, the `rule` of the first road that
+    /// states one, RHT otherwise ([`Network::new`] takes the first road's).
+    /// Routes use each road's own [`Road::rule`].
     pub rule: TrafficRule,
     /// Roads in file order.
     pub roads: Vec<Road>,

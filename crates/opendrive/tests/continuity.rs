@@ -297,6 +297,27 @@ fn poly3_record_chains_using_arc_length_not_u() {
         (x1, y1, h1),
     );
     check_continuous(&xml, "poly3");
+    // Intermediate points: the u whose arc length is `len / 3`, found here by
+    // bisection on the Simpson arc length.
+    let net = parse_str(&xml).unwrap();
+    let g = &net.roads[0].geometries[0];
+    let target = len / 3.0;
+    let (mut lo, mut hi) = (0.0, u_end);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if poly3_arclen(b, c, d, mid) < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let u = 0.5 * (lo + hi);
+    let v = a + b * u + c * u * u + d * u.powi(3);
+    let (px, py) = place(0.0, 0.0, h0, u, v);
+    let p = g.eval(target);
+    assert!((p.x - px).hypot(p.y - py) < 1e-9, "{p:?} vs ({px}, {py})");
+    let k = (2.0 * c + 6.0 * d * u) / (1.0 + (b + 2.0 * c * u + 3.0 * d * u * u).powi(2)).powf(1.5);
+    assert!((p.curvature - k).abs() < 1e-12);
 }
 
 fn param_arclen(u: [f64; 4], v: [f64; 4], p_end: f64) -> f64 {
