@@ -94,7 +94,10 @@ impl ScenarioArgs {
                 })?;
                 (b.clone(), sc)
             }
-            (None, None) => ("paper-uturn".to_string(), builtin("paper-uturn").expect("built in")),
+            (None, None) => (
+                "paper-uturn".to_string(),
+                builtin("paper-uturn").expect("built in"),
+            ),
         };
         if let Some(o) = &self.objective {
             if Objective::parse(o).is_none() {

@@ -35,7 +35,11 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         println!(
             "status {}{}, {} SQP iterations, solve time {:.3} s",
             outcome.status,
-            if outcome.verified { ", verified" } else { ", NOT verified" },
+            if outcome.verified {
+                ", verified"
+            } else {
+                ", NOT verified"
+            },
             outcome.solution.iterations,
             outcome.solution.solve_time_s
         );
@@ -50,7 +54,10 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
                 d.constraint, d.body, d.s_start, d.s_end, d.violation
             );
         }
-        println!("wrote {}/{{path.csv, report.json, plan.svg, profiles.svg}}", dir.display());
+        println!(
+            "wrote {}/{{path.csv, report.json, plan.svg, profiles.svg}}",
+            dir.display()
+        );
     }
     Ok(if outcome.status == "optimal" && outcome.verified {
         0

@@ -1,0 +1,76 @@
+//! The obstacle scenario: the plan keeps both bodies clear of both obstacles and inside the
+//! road edges at every sample, checked with exact polygon geometry (`geo`) built here, not with
+//! the planner's constraint rows or its checker.
+
+use geo::{Contains, Intersects, LineString, Polygon};
+use tractrix::pipeline;
+use tractrix::scenario::builtin;
+use tractrix::sqp::Settings;
+use tractrix::vehicle::{body_corners, Body};
+
+#[test]
+fn obstacle_plan_clears_both_obstacles_and_stays_on_the_road() {
+    let problem = builtin("paper-obstacles").unwrap().problem().unwrap();
+    let o = pipeline::run(&problem, &Settings::default());
+    println!(
+        "paper-obstacles: {} in {} iterations, {:.3} s; min clearance {:.3} m",
+        o.status, o.solution.iterations, o.solution.solve_time_s, o.metrics.min_clearance
+    );
+    assert_eq!(o.status, "optimal", "{:?}", o.diagnosis);
+    assert!(o.verified);
+
+    // The road of this U-turn does not overlap itself, so it is one simple polygon:
+    // the left edge forward and the right edge back, sampled densely (the polygon's chords
+    // cut the curved inner edge by < 1e-4 m at this spacing).
+    let road = &problem.road;
+    let (left, right) = road.edges(-30.0, road.length() + 10.0, 0.02);
+    let mut ring: Vec<(f64, f64)> = left.iter().map(|p| (p[0], p[1])).collect();
+    ring.extend(right.iter().rev().map(|p| (p[0], p[1])));
+    let road_poly = Polygon::new(LineString::from(ring), vec![]);
+    let obstacles: Vec<Polygon<f64>> = problem
+        .obstacles
+        .iter()
+        .map(|ob| {
+            Polygon::new(
+                LineString::from(ob.polygon.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+                vec![],
+            )
+        })
+        .collect();
+    let mut passed = [[false; 2]; 2];
+    for smp in &o.plan.samples {
+        for (b, body, pose) in [
+            (0, Body::Tractor, smp.tractor),
+            (1, Body::Trailer, smp.trailer),
+        ] {
+            let c = body_corners(&problem.vehicle, body, pose);
+            let rect = Polygon::new(
+                LineString::from(c.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+                vec![],
+            );
+            assert!(
+                road_poly.contains(&rect),
+                "{:?} leaves the road at s = {}",
+                body,
+                smp.s
+            );
+            for (j, ob) in obstacles.iter().enumerate() {
+                assert!(
+                    !rect.intersects(ob),
+                    "{:?} hits obstacle {j} at s = {}",
+                    body,
+                    smp.s
+                );
+                // Note which body comes within 1 m of each obstacle.
+                use geo::{Distance, Euclidean};
+                if Euclidean.distance(&rect, ob) < 1.0 {
+                    passed[j][b] = true;
+                }
+            }
+        }
+    }
+    // As in the paper: the trailer passes close to the first obstacle (inside, early), the
+    // tractor close to the second (outside, late).
+    assert!(passed[0][1], "the trailer should pass close to obstacle 0");
+    assert!(passed[1][0], "the tractor should pass close to obstacle 1");
+}
