@@ -1,3 +1,6 @@
+//! Solves a built-in scenario with one objective and prints the SQP log and the metrics:
+//! `cargo run --release --example solve -- paper-uturn j3`.
+
 use tractrix::ocp::Objective;
 use tractrix::qp::ClarabelBackend;
 use tractrix::scenario::builtin;
@@ -57,5 +60,3 @@ fn main() {
         maxt
     );
 }
-#[allow(dead_code)]
-fn unused() {}

@@ -73,6 +73,19 @@ pub struct PlanArgs {
 }
 
 impl ScenarioArgs {
+    /// Loads the scenario, applies the overrides and builds the problem; validation errors
+    /// are prefixed with the scenario's origin (file path or `--builtin NAME`).
+    pub fn problem(&self) -> Result<(String, Scenario, tractrix::ocp::Problem)> {
+        let (name, sc) = self.load()?;
+        let origin = match (&self.scenario, &self.builtin) {
+            (Some(p), _) => p.display().to_string(),
+            (None, Some(b)) => format!("--builtin {b}"),
+            (None, None) => "--builtin paper-uturn".to_string(),
+        };
+        let problem = sc.problem().with_context(|| origin)?;
+        Ok((name, sc, problem))
+    }
+
     /// Loads the scenario and applies the overrides (validated like file values).
     pub fn load(&self) -> Result<(String, Scenario)> {
         let (name, mut sc) = match (&self.scenario, &self.builtin) {

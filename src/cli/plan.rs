@@ -8,8 +8,7 @@ use tractrix::pipeline;
 use tractrix::sqp::Settings;
 
 pub fn run(args: &PlanArgs) -> Result<i32> {
-    let (name, scenario) = args.scenario.load()?;
-    let problem = scenario.problem()?;
+    let (name, _, problem) = args.scenario.problem()?;
     let outcome = pipeline::run(&problem, &Settings::default());
     let report = Report::new(&name, &problem, &outcome);
     let dir = &args.out;

@@ -31,7 +31,7 @@ pub(crate) struct QpWorkspace {
 }
 
 impl QpWorkspace {
-    pub(crate) fn new(problem: &Problem, _ev: &Evaluator<'_>) -> QpWorkspace {
+    pub(crate) fn new(problem: &Problem) -> QpWorkspace {
         let n = problem.n;
         let epi = usize::from(problem.objective.is_epigraph());
         QpWorkspace {

@@ -25,25 +25,43 @@ use std::time::Instant;
 /// Solves `problem` with the given backend.
 pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend) -> Solution {
     let t0 = Instant::now();
+    if problem.objective.is_epigraph() && settings.warm_start_epigraph {
+        // The L-infinity SQP converges only linearly; starting it from the balanced
+        // least-squares optimum (j3, K = 1/2), which the quadratic SQP reaches in a few
+        // iterations, saves most of its iterations.
+        let mut ls = problem.clone();
+        ls.objective = crate::ocp::Objective::WeightedCentering;
+        ls.k = 0.5;
+        let first = solve_from(&ls, settings, backend, initial_guess(&ls), t0);
+        if first.status == Status::Optimal {
+            let mut sol = solve_from(problem, settings, backend, first.kappas.clone(), t0);
+            sol.iterations += first.iterations;
+            sol.qp_iterations += first.qp_iterations;
+            return sol;
+        }
+    }
+    solve_from(problem, settings, backend, initial_guess(problem), t0)
+}
+
+/// Solves `problem` from the curvature sequence `kappas` (which must satisfy the curvature
+/// and rate limits, e.g. [`initial_guess`] or a previous plan). `t0` starts the clock.
+pub fn solve_from(
+    problem: &Problem,
+    settings: &Settings,
+    backend: &mut dyn QpBackend,
+    kappas: Vec<f64>,
+    t0: Instant,
+) -> Solution {
     let evaluator = Evaluator::new(problem);
-    let mut kappas = initial_guess(problem);
+    let mut kappas = kappas;
     let mut ev = Evaluation::default();
     let mut trial = Evaluation::default();
     let mut soc = Evaluation::default();
     evaluator.evaluate(&kappas, true, &mut ev);
-    let mut ws = QpWorkspace::new(problem, &evaluator);
+    let mut ws = QpWorkspace::new(problem);
     let mut history = Vec::new();
     if !ev.valid {
-        return Solution::finish(
-            problem,
-            &evaluator,
-            ev,
-            Status::InvalidStart,
-            0,
-            0,
-            history,
-            t0,
-        );
+        return Solution::finish(ev, Status::InvalidStart, 0, 0, history, t0);
     }
     // The exact-penalty weight must exceed the multipliers of the corridor rows, but no more
     // than needed: a huge weight lets round-off-sized violations of a trial step swamp its
@@ -155,16 +173,7 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
     if status == Status::MaxIterations && ev.violation_max > settings.tol_violation {
         status = Status::MaxIterations;
     }
-    let mut sol = Solution::finish(
-        problem,
-        &evaluator,
-        ev,
-        status,
-        iterations,
-        qp_iterations,
-        history,
-        t0,
-    );
+    let mut sol = Solution::finish(ev, status, iterations, qp_iterations, history, t0);
     sol.penalty = mu;
     sol
 }

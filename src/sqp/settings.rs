@@ -8,13 +8,15 @@ use serde::Serialize;
 pub struct Settings {
     /// Iteration limit.
     pub max_iterations: usize,
+    /// Start the L-infinity objectives from the j3 (K = 1/2) optimum.
+    pub warm_start_epigraph: bool,
     /// Stop when the largest curvature step is below this (1/m) ...
     pub tol_step: f64,
     /// ... or the predicted merit reduction is below this times (1 + |merit|) ...
     pub tol_reduction: f64,
     /// The same for the L-infinity objectives, whose SQP converges only linearly (their
-    /// optima are degenerate plateaus): a looser relative tolerance, about 1e-6 m on the
-    /// maximum itself.
+    /// optima are degenerate plateaus): a looser relative tolerance, within about
+    /// 1e-5 relative (0.03 mm on a 3 m maximum) of the optimum.
     pub tol_reduction_epigraph: f64,
     /// ... and no body point is outside its corridor by more than this, m.
     pub tol_violation: f64,
@@ -42,9 +44,10 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             max_iterations: 100,
+            warm_start_epigraph: true,
             tol_step: 1e-9,
             tol_reduction: 1e-10,
-            tol_reduction_epigraph: 1e-6,
+            tol_reduction_epigraph: 1e-5,
             tol_violation: 1e-9,
             initial_trust: 0.02,
             max_trust: 0.2,

@@ -2,7 +2,7 @@
 
 use super::settings::IterationLog;
 use crate::model::State;
-use crate::ocp::{Evaluation, Evaluator, Problem};
+use crate::ocp::Evaluation;
 use std::time::Instant;
 
 /// How the SQP ended.
@@ -67,8 +67,6 @@ pub struct Solution {
 impl Solution {
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn finish(
-        _problem: &Problem,
-        _evaluator: &Evaluator<'_>,
         ev: Evaluation,
         status: Status,
         iterations: usize,
