@@ -130,12 +130,18 @@ fn lateral(road: &Road, p: [f64; 2], hint: f64) -> Option<(f64, f64)> {
 
 /// Extreme lateral offsets of a rectangle's boundary: `(max e, min e, min left clearance,
 /// min right clearance)` where clearances are `left_width(s) - e` and `e + right_width(s)`.
+///
+/// The sampled extremes (every 0.5 m along each edge: within a centimetre of the truth on any
+/// drivable curve) are refined by golden-section search only when their score
+/// (`e`, `-e`, `e - left_width`, `-e - right_width`) reaches `floors[k]`: callers refine only
+/// the rectangles that can matter.
 pub(crate) fn rect_extremes(
     road: &Road,
     vehicle: &Vehicle,
     body: Body,
     pose: Pose,
     hint: f64,
+    floors: [f64; 4],
 ) -> (f64, f64, f64, f64) {
     let c = body_corners(vehicle, body, pose);
     let mut best = (
@@ -164,13 +170,16 @@ pub(crate) fn rect_extremes(
         // Each extreme (max e, min e, and the two clearances) is refined around its best
         // sample by golden-section search on the neighbouring interval.
         let h = 1.0 / m as f64;
-        let refine = |score: &dyn Fn(f64, f64) -> f64| -> f64 {
+        let refine = |score: &dyn Fn(f64, f64) -> f64, floor: f64| -> f64 {
             let (tb, sb, eb) = samples
                 .iter()
                 .cloned()
                 .max_by(|x, y| score(x.1, x.2).total_cmp(&score(y.1, y.2)))
                 .expect("non-empty");
             let mut best_v = score(sb, eb);
+            if best_v < floor {
+                return best_v;
+            }
             let (mut lo, mut hi) = ((tb - h).max(0.0), (tb + h).min(1.0));
             let g = 0.618_033_988_749_895;
             let f = |t: f64| {
@@ -199,10 +208,10 @@ pub(crate) fn rect_extremes(
             best_v = best_v.max(f1).max(f2);
             best_v
         };
-        let max_e = refine(&|_, e| e);
-        let min_e = -refine(&|_, e| -e);
-        let left_c = -refine(&|s, e| e - road.left_width(s));
-        let right_c = -refine(&|s, e| -e - road.right_width(s));
+        let max_e = refine(&|_, e| e, floors[0]);
+        let min_e = -refine(&|_, e| -e, floors[1]);
+        let left_c = -refine(&|s, e| e - road.left_width(s), floors[2]);
+        let right_c = -refine(&|s, e| -e - road.right_width(s), floors[3]);
         best.0 = best.0.max(max_e);
         best.1 = best.1.min(min_e);
         best.2 = best.2.min(left_c);
@@ -299,8 +308,36 @@ pub fn compute_with(
     };
     // Extremes and road clearance; s-range of every rectangle for the column pass.
     let mut ranges = Vec::with_capacity(rs.len());
-    for r in &rs {
-        let (emax, emin, cl, cr) = rect_extremes(road, vehicle, r.body, r.pose, r.hint);
+    // Coarse pass over every rectangle, then refinement of those within 5 cm of an extreme.
+    let coarse: Vec<(f64, f64, f64, f64)> = rs
+        .iter()
+        .map(|r| rect_extremes(road, vehicle, r.body, r.pose, r.hint, [f64::INFINITY; 4]))
+        .collect();
+    let mut ext = [[f64::NEG_INFINITY; 2]; 2];
+    let mut clear = f64::INFINITY;
+    for (r, c) in rs.iter().zip(&coarse) {
+        let b = usize::from(r.body == Body::Trailer);
+        ext[b][0] = ext[b][0].max(c.0);
+        ext[b][1] = ext[b][1].max(-c.1);
+        clear = clear.min(c.2).min(c.3);
+    }
+    const NEAR: f64 = 0.05;
+    for (r, c) in rs.iter().zip(&coarse) {
+        let b = usize::from(r.body == Body::Trailer);
+        let near = c.0 >= ext[b][0] - NEAR
+            || -c.1 >= ext[b][1] - NEAR
+            || c.2.min(c.3) <= clear + NEAR;
+        let (emax, emin, cl, cr) = if near {
+            let floors = [
+                ext[b][0] - NEAR,
+                ext[b][1] - NEAR,
+                -(clear + NEAR),
+                -(clear + NEAR),
+            ];
+            rect_extremes(road, vehicle, r.body, r.pose, r.hint, floors)
+        } else {
+            *c
+        };
         let bm = match r.body {
             Body::Tractor => &mut m.tractor,
             Body::Trailer => &mut m.trailer,

@@ -167,7 +167,9 @@ pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan
                 s + vehicle.hitch_offset - vehicle.trailer_length,
             ),
         ] {
-            let (_, _, cl, cr) = rect_extremes(road, vehicle, body, pose, hint);
+            // Only clearances within 5 cm of zero need the refined search.
+            let floors = [f64::INFINITY, f64::INFINITY, -0.05, -0.05];
+            let (_, _, cl, cr) = rect_extremes(road, vehicle, body, pose, hint, floors);
             if cl < 0.0 {
                 rep.failures.push(Failure {
                     constraint: "road_left".into(),
