@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and dispatch.
 
+mod bench;
 mod check;
 mod plan;
 mod scenarios;
@@ -34,6 +35,9 @@ enum Command {
     /// Check a plan (path.csv) against a scenario with an independent Cartesian model and
     /// exact geometry; exits 1 when anything fails.
     Check(check::CheckArgs),
+    /// Benchmark solve times (median and worst of several runs after a warm-up), the time
+    /// split, and the scaling with the horizon.
+    Bench(bench::BenchArgs),
     /// List or export the built-in scenarios.
     Scenarios {
         #[command(subcommand)]
@@ -154,6 +158,7 @@ pub fn main() -> i32 {
     let result = match command {
         Command::Plan(a) => plan::run(&a),
         Command::Check(a) => check::run(&a),
+        Command::Bench(a) => bench::run(&a),
         Command::Scenarios { action } => scenarios::run(&action).map(|_| 0),
     };
     match result {

@@ -27,6 +27,10 @@ pub(crate) struct QpWorkspace {
     /// For each corridor row: the point record it constrains, its sample, and whether it is
     /// the upper bound.
     corridor_meta: Vec<(usize, usize, bool)>,
+    /// Seconds spent inside the QP backend.
+    pub(crate) qp_time: f64,
+    /// Seconds spent assembling QPs.
+    pub(crate) assemble_time: f64,
     n_eq: usize,
 }
 
@@ -49,6 +53,8 @@ impl QpWorkspace {
             last_iterations: 0,
             corridor_rows: Vec::new(),
             corridor_meta: Vec::new(),
+            qp_time: 0.0,
+            assemble_time: 0.0,
             n_eq: 0,
         }
     }
@@ -119,6 +125,7 @@ impl QpWorkspace {
         settings: &Settings,
         backend: &mut dyn QpBackend,
     ) -> (QpStatus, f64) {
+        let t_asm = std::time::Instant::now();
         let n = problem.n;
         let v = &problem.vehicle;
         let kmax = v.max_curvature;
@@ -318,7 +325,10 @@ impl QpWorkspace {
             b: &self.b,
             n_eq,
         };
+        self.assemble_time += t_asm.elapsed().as_secs_f64();
+        let tq = std::time::Instant::now();
         let status = backend.solve(&qp, &mut self.sol);
+        self.qp_time += tq.elapsed().as_secs_f64();
         self.last_iterations = self.sol.iterations;
         if self.sol.x.len() != n_var {
             return (QpStatus::Failed, f64::INFINITY);
@@ -363,7 +373,9 @@ impl QpWorkspace {
             b: &self.b,
             n_eq: self.n_eq,
         };
+        let tq = std::time::Instant::now();
         let status = backend.solve(&qp, &mut self.sol);
+        self.qp_time += tq.elapsed().as_secs_f64();
         self.last_iterations += self.sol.iterations;
         status
     }

@@ -15,7 +15,7 @@ mod settings;
 mod solution;
 
 pub use settings::{IterationLog, Settings};
-pub use solution::{Solution, Status};
+pub use solution::{Solution, Status, Timing};
 
 use crate::ocp::{Evaluation, Evaluator, Problem};
 use crate::qp::{QpBackend, QpStatus};
@@ -37,6 +37,9 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
             let mut sol = solve_from(problem, settings, backend, first.kappas.clone(), t0);
             sol.iterations += first.iterations;
             sol.qp_iterations += first.qp_iterations;
+            sol.timing.evaluate_s += first.timing.evaluate_s;
+            sol.timing.qp_s += first.timing.qp_s;
+            sol.timing.assemble_s += first.timing.assemble_s;
             return sol;
         }
     }
@@ -57,7 +60,10 @@ pub fn solve_from(
     let mut ev = Evaluation::default();
     let mut trial = Evaluation::default();
     let mut soc = Evaluation::default();
+    let mut eval_time = 0.0;
+    let te = Instant::now();
     evaluator.evaluate(&kappas, true, &mut ev);
+    eval_time += te.elapsed().as_secs_f64();
     let mut ws = QpWorkspace::new(problem);
     let mut history = Vec::new();
     if !ev.valid {
@@ -114,7 +120,9 @@ pub fn solve_from(
         }
         let mut trial_kappas = std::mem::take(&mut trial.kappas);
         ws.trial_kappas(problem, &kappas, &mut trial_kappas);
+        let te = Instant::now();
         evaluator.evaluate(&trial_kappas, true, &mut trial);
+        eval_time += te.elapsed().as_secs_f64();
         let mut merit1 = trial.cost() + mu * trial.violation_sum;
         let mut rho = if pred > 0.0 {
             (merit0 - merit1) / pred
@@ -128,7 +136,9 @@ pub fn solve_from(
             if matches!(st, QpStatus::Solved | QpStatus::AlmostSolved) {
                 let mut soc_kappas = std::mem::take(&mut soc.kappas);
                 ws.trial_kappas(problem, &kappas, &mut soc_kappas);
+                let te = Instant::now();
                 evaluator.evaluate(&soc_kappas, true, &mut soc);
+                eval_time += te.elapsed().as_secs_f64();
                 let m = soc.cost() + mu * soc.violation_sum;
                 let r = (merit0 - m) / pred;
                 if soc.valid && r >= settings.eta_accept {
@@ -175,6 +185,11 @@ pub fn solve_from(
     }
     let mut sol = Solution::finish(ev, status, iterations, qp_iterations, history, t0);
     sol.penalty = mu;
+    sol.timing = Timing {
+        evaluate_s: eval_time,
+        qp_s: ws.qp_time,
+        assemble_s: ws.assemble_time,
+    };
     sol
 }
 

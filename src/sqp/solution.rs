@@ -33,6 +33,17 @@ impl Status {
     }
 }
 
+/// Where the solve time went.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Timing {
+    /// Rollouts, Jacobians, body-point projections and the objective, s.
+    pub evaluate_s: f64,
+    /// Building the sparse QP, s.
+    pub assemble_s: f64,
+    /// Inside the QP backend, s.
+    pub qp_s: f64,
+}
+
 /// A plan and how it was found.
 #[derive(Debug, Clone)]
 pub struct Solution {
@@ -62,6 +73,8 @@ pub struct Solution {
     pub history: Vec<IterationLog>,
     /// Penalty weight used.
     pub penalty: f64,
+    /// Time split.
+    pub timing: Timing,
 }
 
 impl Solution {
@@ -88,6 +101,7 @@ impl Solution {
             solve_time_s: t0.elapsed().as_secs_f64(),
             history,
             penalty: 0.0,
+            timing: Timing::default(),
         }
     }
 }

@@ -1,0 +1,172 @@
+//! `tractrix bench`: solve-time statistics of the built-in scenarios and the horizon scaling.
+
+use anyhow::{bail, Result};
+use clap::Args;
+use serde::Serialize;
+use tractrix::ocp::Objective;
+use tractrix::scenario::{builtin, Scenario, SegmentFile};
+use tractrix::sqp::{self, Settings};
+
+#[derive(Args, Clone, Debug)]
+pub struct BenchArgs {
+    /// Timed runs per case (after one warm-up run).
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
+    /// Scenarios (default: paper-uturn, paper-roundabout, paper-obstacles).
+    #[arg(long, value_delimiter = ',')]
+    pub scenarios: Vec<String>,
+    /// Objectives (default: j1..j5; paper-obstacles runs j3 only unless given).
+    #[arg(long, value_delimiter = ',')]
+    pub objectives: Vec<String>,
+    /// Also run the U-turn extended with straights to these horizons, m (j3, ds 0.1).
+    #[arg(long, value_delimiter = ',', num_args = 0..)]
+    pub scaling: Option<Vec<f64>>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One benchmark case.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    pub case: String,
+    pub n: usize,
+    pub status: String,
+    pub median_s: f64,
+    pub worst_s: f64,
+    pub sqp_iterations: usize,
+    pub qp_iterations: u64,
+    pub evaluate_share: f64,
+    pub assemble_share: f64,
+    pub qp_share: f64,
+}
+
+/// The paper's U-turn with its straights lengthened so that the whole road is `horizon` m.
+pub fn extended_uturn(horizon: f64) -> Result<Scenario> {
+    let mut sc = builtin("paper-uturn").expect("built in");
+    let arc = match sc.road.segments[1] {
+        SegmentFile::Arc { length, .. } => length,
+        _ => unreachable!("the U-turn's middle piece is its arc"),
+    };
+    if horizon <= arc + 1.0 {
+        bail!("--scaling: a horizon of {horizon} m is shorter than the U-turn's arc ({arc:.1} m)");
+    }
+    let straight = 0.5 * (horizon - arc);
+    sc.road.segments[0] = SegmentFile::Line { length: straight };
+    sc.road.segments[2] = SegmentFile::Line { length: straight };
+    sc.name = Some(format!("uturn-{horizon:.0}m"));
+    Ok(sc)
+}
+
+fn run_case(label: String, sc: &Scenario, objective: Objective, repeat: usize) -> Result<BenchRow> {
+    let mut problem = sc.problem()?;
+    problem.objective = objective;
+    let settings = Settings::default();
+    let mut backend = tractrix::qp::ClarabelBackend::default();
+    let _ = sqp::solve(&problem, &settings, &mut backend);
+    let mut times = Vec::with_capacity(repeat);
+    let mut last = None;
+    for _ in 0..repeat.max(1) {
+        let sol = sqp::solve(&problem, &settings, &mut backend);
+        times.push(sol.solve_time_s);
+        last = Some(sol);
+    }
+    let sol = last.expect("at least one run");
+    times.sort_by(f64::total_cmp);
+    let median = if times.len() % 2 == 1 {
+        times[times.len() / 2]
+    } else {
+        0.5 * (times[times.len() / 2 - 1] + times[times.len() / 2])
+    };
+    let total = sol.solve_time_s.max(1e-12);
+    Ok(BenchRow {
+        case: label,
+        n: problem.n,
+        status: sol.status.name().into(),
+        median_s: median,
+        worst_s: *times.last().expect("non-empty"),
+        sqp_iterations: sol.iterations,
+        qp_iterations: sol.qp_iterations,
+        evaluate_share: sol.timing.evaluate_s / total,
+        assemble_share: sol.timing.assemble_s / total,
+        qp_share: sol.timing.qp_s / total,
+    })
+}
+
+pub fn run(args: &BenchArgs) -> Result<i32> {
+    let scenarios: Vec<String> = if args.scenarios.is_empty() {
+        ["paper-uturn", "paper-roundabout", "paper-obstacles"]
+            .map(String::from)
+            .to_vec()
+    } else {
+        args.scenarios.clone()
+    };
+    let mut objectives = Vec::new();
+    for o in &args.objectives {
+        objectives
+            .push(Objective::parse(o).ok_or_else(|| anyhow::anyhow!("--objectives: unknown objective \"{o}\""))?);
+    }
+    let mut rows = Vec::new();
+    for name in &scenarios {
+        let sc = builtin(name)
+            .ok_or_else(|| anyhow::anyhow!("--scenarios: unknown built-in \"{name}\""))?;
+        let objs: Vec<Objective> = if !objectives.is_empty() {
+            objectives.clone()
+        } else if name == "paper-obstacles" {
+            vec![Objective::WeightedCentering]
+        } else {
+            Objective::ALL.to_vec()
+        };
+        for o in objs {
+            let row = run_case(format!("{name} {}", o.alias()), &sc, o, args.repeat)?;
+            if !args.json {
+                eprintln!("  {} done: median {:.4} s", row.case, row.median_s);
+            }
+            rows.push(row);
+        }
+    }
+    if let Some(horizons) = &args.scaling {
+        let hs: Vec<f64> = if horizons.is_empty() {
+            vec![100.0, 250.0, 500.0, 1000.0]
+        } else {
+            horizons.clone()
+        };
+        for h in hs {
+            let sc = extended_uturn(h)?;
+            let row = run_case(
+                format!("uturn {h:.0} m j3"),
+                &sc,
+                Objective::WeightedCentering,
+                args.repeat,
+            )?;
+            if !args.json {
+                eprintln!("  {} done: median {:.4} s", row.case, row.median_s);
+            }
+            rows.push(row);
+        }
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        println!(
+            "| case | N | status | median solve [s] | worst [s] | SQP it | QP it | evaluate | assemble | QP solve |"
+        );
+        println!("|---|---|---|---|---|---|---|---|---|---|");
+        for r in &rows {
+            println!(
+                "| {} | {} | {} | {:.4} | {:.4} | {} | {} | {:.0} % | {:.0} % | {:.0} % |",
+                r.case,
+                r.n,
+                r.status,
+                r.median_s,
+                r.worst_s,
+                r.sqp_iterations,
+                r.qp_iterations,
+                100.0 * r.evaluate_share,
+                100.0 * r.assemble_share,
+                100.0 * r.qp_share
+            );
+        }
+    }
+    Ok(0)
+}
