@@ -324,9 +324,8 @@ pub fn compute_with(
     const NEAR: f64 = 0.05;
     for (r, c) in rs.iter().zip(&coarse) {
         let b = usize::from(r.body == Body::Trailer);
-        let near = c.0 >= ext[b][0] - NEAR
-            || -c.1 >= ext[b][1] - NEAR
-            || c.2.min(c.3) <= clear + NEAR;
+        let near =
+            c.0 >= ext[b][0] - NEAR || -c.1 >= ext[b][1] - NEAR || c.2.min(c.3) <= clear + NEAR;
         let (emax, emin, cl, cr) = if near {
             let floors = [
                 ext[b][0] - NEAR,

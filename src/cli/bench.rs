@@ -103,8 +103,10 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
     };
     let mut objectives = Vec::new();
     for o in &args.objectives {
-        objectives
-            .push(Objective::parse(o).ok_or_else(|| anyhow::anyhow!("--objectives: unknown objective \"{o}\""))?);
+        objectives.push(
+            Objective::parse(o)
+                .ok_or_else(|| anyhow::anyhow!("--objectives: unknown objective \"{o}\""))?,
+        );
     }
     let mut rows = Vec::new();
     for name in &scenarios {

@@ -27,6 +27,9 @@ pub(crate) struct QpWorkspace {
     /// For each corridor row: the point record it constrains, its sample, and whether it is
     /// the upper bound.
     corridor_meta: Vec<(usize, usize, bool)>,
+    /// Per point record: bit 0 set when its upper corridor row was in the last QP, bit 1 for
+    /// the lower one.
+    included: Vec<u8>,
     /// Seconds spent inside the QP backend.
     pub(crate) qp_time: f64,
     /// Seconds spent assembling QPs.
@@ -53,6 +56,7 @@ impl QpWorkspace {
             last_iterations: 0,
             corridor_rows: Vec::new(),
             corridor_meta: Vec::new(),
+            included: Vec::new(),
             qp_time: 0.0,
             assemble_time: 0.0,
             n_eq: 0,
@@ -72,6 +76,16 @@ impl QpWorkspace {
     #[inline]
     fn ti(&self) -> usize {
         4 * self.n_stage - 1
+    }
+
+    /// True when `trial` violates a corridor bound whose row was not in the last QP: the
+    /// step failed for want of a row, not because the trust region is too large.
+    pub(crate) fn trial_hits_missing_rows(&self, trial: &Evaluation) -> bool {
+        trial
+            .points
+            .iter()
+            .zip(&self.included)
+            .any(|(t, &inc)| (t.e > t.upper && inc & 1 == 0) || (t.e < t.lower && inc & 2 == 0))
     }
 
     /// Largest multiplier of the elastic corridor rows in the last solution.
@@ -269,6 +283,8 @@ impl QpWorkspace {
         let act = settings.activation_distance;
         self.corridor_rows.clear();
         self.corridor_meta.clear();
+        self.included.clear();
+        self.included.resize(n * np, 0);
         for i in 1..=n {
             for p in 0..np {
                 let idx = (i - 1) * np + p;
@@ -276,6 +292,7 @@ impl QpWorkspace {
                 let tr = trial.map(|t| &t.points[idx]);
                 let up_near = rec.upper - rec.e < act || tr.is_some_and(|t| t.e > t.upper);
                 let lo_near = rec.e - rec.lower < act || tr.is_some_and(|t| t.e < t.lower);
+                self.included[idx] = u8::from(up_near) | (u8::from(lo_near) << 1);
                 for (near, grad, rhs, is_upper) in [
                     (up_near, rec.grad_upper, rec.upper - rec.e, true),
                     (lo_near, rec.grad_lower, rec.e - rec.lower, false),

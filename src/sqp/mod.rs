@@ -79,6 +79,7 @@ pub fn solve_from(
     let mut iterations = 0;
     let mut qp_iterations = 0u64;
     let mut use_trial_rows = false;
+    let mut missing_retries = 0;
     for it in 1..=settings.max_iterations {
         iterations = it;
         let trial_rows = if use_trial_rows { Some(&trial) } else { None };
@@ -157,6 +158,7 @@ pub fn solve_from(
         if accept {
             std::mem::swap(&mut ev, &mut trial);
             kappas.copy_from_slice(&ev.kappas);
+            missing_retries = 0;
             use_trial_rows = false;
             if rho > 0.5 && step > 0.8 * delta {
                 delta = (2.0 * delta).min(settings.max_trust);
@@ -169,6 +171,12 @@ pub fn solve_from(
             }
         } else {
             use_trial_rows = trial.valid;
+            // A step spoiled only by points that had no row in the QP is retried with those
+            // rows and the same trust region (at most a few times in a row).
+            if trial.valid && missing_retries < 3 && ws.trial_hits_missing_rows(&trial) {
+                missing_retries += 1;
+                continue;
+            }
             delta = 0.25 * step.min(delta);
             if delta < settings.min_trust {
                 status = if ev.violation_max <= settings.tol_violation {
