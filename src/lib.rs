@@ -13,6 +13,9 @@
 //! [`scenario`] reads and writes the TOML inputs, [`output`] the `path.csv` / `report.json`
 //! outputs and [`figures`] the SVG figures.
 
+// Index loops over the 3-state / 4-column stage blocks mirror the equations they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod body;
 pub mod error;
 pub mod model;
