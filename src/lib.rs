@@ -30,3 +30,4 @@ pub mod verify;
 pub mod output;
 pub mod pipeline;
 pub mod figures;
+pub mod evaluation;

@@ -1,8 +1,11 @@
 //! Command-line interface: argument parsing and dispatch.
 
 mod check;
+mod compare;
 mod plan;
+mod report;
 mod scenarios;
+mod tune_k;
 
 use anyhow::{anyhow, Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -34,6 +37,16 @@ enum Command {
     /// Check a plan (path.csv) against a scenario with an independent Cartesian model and
     /// exact geometry; exits 1 when anything fails.
     Check(check::CheckArgs),
+    /// Run all five objectives on a scenario in parallel: DIR/j1 .. DIR/j5 (plan outputs),
+    /// DIR/table.md, DIR/table.csv, DIR/comparison.svg.
+    Compare(compare::CompareArgs),
+    /// The paper's discrete search for the K of weighted-centering over a set of roads
+    /// (default: the built-in uturn-family).
+    #[command(name = "tune-k")]
+    TuneK(tune_k::TuneKArgs),
+    /// Regenerate docs/RESULTS.md and its figures (comparison, K search, roundabout,
+    /// obstacles).
+    Report(report::ReportArgs),
     /// List or export the built-in scenarios.
     Scenarios {
         #[command(subcommand)]
@@ -138,6 +151,9 @@ pub fn main() -> i32 {
     let result = match command {
         Command::Plan(a) => plan::run(&a),
         Command::Check(a) => check::run(&a),
+        Command::Compare(a) => compare::run(&a),
+        Command::TuneK(a) => tune_k::run(&a),
+        Command::Report(a) => report::run(&a),
         Command::Scenarios { action } => scenarios::run(&action).map(|_| 0),
     };
     match result {
