@@ -18,6 +18,7 @@
 
 pub mod body;
 pub mod error;
+pub mod evaluation;
 pub mod model;
 pub mod road;
 pub mod vehicle;

@@ -2,8 +2,11 @@
 
 mod bench;
 mod check;
+mod compare;
 mod plan;
+mod report;
 mod scenarios;
+mod tune_k;
 
 use anyhow::{anyhow, Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -38,6 +41,16 @@ enum Command {
     /// Benchmark solve times (median and worst of several runs after a warm-up), the time
     /// split, and the scaling with the horizon.
     Bench(bench::BenchArgs),
+    /// Run all five objectives on a scenario in parallel: DIR/j1 .. DIR/j5 (plan outputs),
+    /// DIR/table.md, DIR/table.csv, DIR/comparison.svg.
+    Compare(compare::CompareArgs),
+    /// The paper's discrete search for the K of weighted-centering over a set of roads
+    /// (default: the built-in uturn-family).
+    #[command(name = "tune-k")]
+    TuneK(tune_k::TuneKArgs),
+    /// Regenerate docs/RESULTS.md and its figures (comparison, K search, roundabout,
+    /// obstacles).
+    Report(report::ReportArgs),
     /// List or export the built-in scenarios.
     Scenarios {
         #[command(subcommand)]
@@ -159,6 +172,9 @@ pub fn main() -> i32 {
         Command::Plan(a) => plan::run(&a),
         Command::Check(a) => check::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Compare(a) => compare::run(&a),
+        Command::TuneK(a) => tune_k::run(&a),
+        Command::Report(a) => report::run(&a),
         Command::Scenarios { action } => scenarios::run(&action).map(|_| 0),
     };
     match result {
