@@ -48,6 +48,8 @@ pub struct Outcome {
     pub obstacles: Vec<ObstacleInfo>,
     /// Spacing of constraint points along the body sides, m.
     pub point_spacing: f64,
+    /// True when the result comes from the capped-penalty elastic re-solve of [`run_with`].
+    pub elastic_resolve: bool,
 }
 
 /// Plans with the reference backend.
@@ -55,10 +57,42 @@ pub fn run(problem: &Problem, settings: &Settings) -> Outcome {
     run_with(problem, settings, &mut ClarabelBackend::default())
 }
 
+/// Largest penalty weight of the elastic re-solve, see [`run_with`].
+pub const ELASTIC_PENALTY: f64 = 1e6;
+
 /// Plans with the given backend.
+///
+/// When the SQP stops without a verdict (QP failure or iteration limit) while the corridor is
+/// still violated, the problem is solved once more as an elastic problem whose penalty weight
+/// is capped at [`ELASTIC_PENALTY`]: on infeasible problems the multipliers of the violated
+/// rows equal the penalty, so an uncapped weight grows until the QPs become too badly scaled
+/// to solve. The cap is far above any multiplier of a feasible problem, so the re-solve ends
+/// `optimal` when a plan exists and `infeasible` (a stationary point of the violation) when
+/// not. Its result replaces the first only when it reaches one of those verdicts; iterations
+/// and solve times of both solves are added.
 pub fn run_with(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend) -> Outcome {
-    let solution = sqp::solve(problem, settings, backend);
-    finish(problem, solution)
+    let mut solution = sqp::solve(problem, settings, backend);
+    let mut resolved = false;
+    let undecided = matches!(solution.status, Status::QpFailure | Status::MaxIterations)
+        && (solution.violation_max > settings.tol_violation || solution.violation_max.is_nan());
+    if undecided && settings.max_penalty > ELASTIC_PENALTY {
+        let elastic = Settings {
+            penalty: settings.penalty.min(ELASTIC_PENALTY),
+            max_penalty: ELASTIC_PENALTY,
+            ..settings.clone()
+        };
+        let mut second = sqp::solve(problem, &elastic, backend);
+        if matches!(second.status, Status::Optimal | Status::Infeasible) {
+            second.iterations += solution.iterations;
+            second.qp_iterations += solution.qp_iterations;
+            second.solve_time_s += solution.solve_time_s;
+            solution = second;
+            resolved = true;
+        }
+    }
+    let mut outcome = finish(problem, solution);
+    outcome.elastic_resolve = resolved;
+    outcome
 }
 
 /// Turns an SQP solution into a checked, measured outcome.
@@ -71,7 +105,7 @@ pub fn finish(problem: &Problem, solution: Solution) -> Outcome {
         &solution.kappas,
         &solution.states,
     );
-    let check = verify::check(&problem.road, &problem.vehicle, &problem.obstacles, &plan);
+    let check = verify::check_problem(problem, &plan);
     let metrics = metrics::compute(&problem.road, &problem.vehicle, &problem.obstacles, &plan);
     let verified = check.ok;
     let status = match solution.status {
@@ -94,35 +128,34 @@ pub fn finish(problem: &Problem, solution: Solution) -> Outcome {
         metrics,
         check,
         diagnosis,
+        elastic_resolve: false,
     }
 }
 
-/// Stretches where the final iterate violates the corridor (from the planner's own
-/// evaluation, margin included) and where the independent check failed.
-fn diagnose(problem: &Problem, solution: &Solution, check: &CheckReport) -> Vec<Diagnosis> {
+/// Gap in `s` that separates two stretches of the same constraint and body, m.
+const STRETCH_GAP: f64 = 2.0;
+
+/// Stretches where the returned plan violates a constraint, from two independent sources:
+/// the planner's own evaluation of its final iterate (the elastic solve: body points outside
+/// their corridor, margin included, named after the edge or obstacle that sets the bound) and
+/// the independent check (exact rectangles, no margin). Each (constraint, body) gets one entry
+/// per stretch of `s` with the largest violation over it.
+///
+/// The curvature and rate limits are hard in the QP, so a curve tighter than the vehicle can
+/// turn shows up as road-edge violations only. Where the road's own curvature exceeds
+/// `max_curvature`, the plan holds the curvature limit nearby and road edges are violated
+/// there, a `curvature` entry names the limit as the cause; its violation estimates how far
+/// `max_curvature` must be raised: the curvature of the widest steady turn whose outer front
+/// corner stays inside the outer road edge (margin included), minus `max_curvature` — a lower
+/// bound for a curve long enough to reach the steady turn; 0 when such a turn at the limit
+/// would fit, i.e. the way into the curve (the rate limit) is what binds.
+pub fn diagnose(problem: &Problem, solution: &Solution, check: &CheckReport) -> Vec<Diagnosis> {
     let evaluator = Evaluator::new(problem);
     let mut ev = Evaluation::default();
     evaluator.evaluate(&solution.kappas, false, &mut ev);
-    let mut out: Vec<Diagnosis> = Vec::new();
+    // (constraint, body, s, amount)
+    let mut items: Vec<(String, String, f64, f64)> = Vec::new();
     let np = evaluator.n_points();
-    let mut push = |constraint: String, body: &str, s: f64, amount: f64| {
-        if let Some(d) = out
-            .iter_mut()
-            .find(|d| d.constraint == constraint && d.body == body && s - d.s_end <= 1.0 && s >= d.s_start - 1.0)
-        {
-            d.s_start = d.s_start.min(s);
-            d.s_end = d.s_end.max(s);
-            d.violation = d.violation.max(amount);
-        } else {
-            out.push(Diagnosis {
-                constraint,
-                body: body.to_string(),
-                s_start: s,
-                s_end: s,
-                violation: amount,
-            });
-        }
-    };
     if ev.points.len() == problem.n * np {
         for (idx, rec) in ev.points.iter().enumerate() {
             let v = rec.violation();
@@ -136,12 +169,119 @@ fn diagnose(problem: &Problem, solution: &Solution, check: &CheckReport) -> Vec<
             } else {
                 lo_src.map_or("road_right".to_string(), |j| format!("obstacle:{j}"))
             };
-            push(name, body, rec.s, v);
+            items.push((name, body.to_string(), rec.s, v));
         }
     }
     for f in &check.failures {
-        push(f.constraint.clone(), &f.body, f.s, f.amount);
+        items.push((f.constraint.clone(), f.body.clone(), f.s, f.amount));
     }
-    out.sort_by(|a, b| a.s_start.total_cmp(&b.s_start));
+    let mut out = group(items);
+    out.extend(curvature_diagnosis(problem, solution, &out));
+    out.sort_by(|a, b| {
+        a.s_start
+            .total_cmp(&b.s_start)
+            .then_with(|| a.constraint.cmp(&b.constraint))
+            .then_with(|| a.body.cmp(&b.body))
+    });
+    out
+}
+
+/// Groups violations into stretches per (constraint, body).
+fn group(mut items: Vec<(String, String, f64, f64)>) -> Vec<Diagnosis> {
+    items.sort_by(|a, b| {
+        a.0.cmp(&b.0)
+            .then_with(|| a.1.cmp(&b.1))
+            .then_with(|| a.2.total_cmp(&b.2))
+    });
+    let mut out: Vec<Diagnosis> = Vec::new();
+    for (constraint, body, s, amount) in items {
+        match out.last_mut() {
+            Some(d)
+                if d.constraint == constraint && d.body == body && s - d.s_end <= STRETCH_GAP =>
+            {
+                d.s_end = d.s_end.max(s);
+                // Keep a non-finite amount (unmeasurable) rather than hiding it behind max.
+                d.violation = if d.violation.is_finite() && amount.is_finite() {
+                    d.violation.max(amount)
+                } else if amount.is_finite() {
+                    d.violation
+                } else {
+                    amount
+                };
+            }
+            _ => out.push(Diagnosis {
+                constraint,
+                body,
+                s_start: s,
+                s_end: s,
+                violation: amount,
+            }),
+        }
+    }
+    out
+}
+
+/// `curvature` entries: stretches where the road curves tighter than `max_curvature`, the plan
+/// holds the limit and a road edge is violated nearby.
+fn curvature_diagnosis(
+    problem: &Problem,
+    solution: &Solution,
+    found: &[Diagnosis],
+) -> Vec<Diagnosis> {
+    let v = &problem.vehicle;
+    let kmax = v.max_curvature;
+    let line = &problem.road.line;
+    let (s_a, s_b) = (problem.s(0), problem.s(problem.n));
+    // Stretches of s where the reference line is tighter than the limit.
+    let step = (0.25 * problem.ds).min(0.1);
+    let mut tight: Vec<(f64, f64, f64)> = Vec::new();
+    let m = ((s_b - s_a) / step).ceil() as usize;
+    for j in 0..=m {
+        let s = (s_a + j as f64 * step).min(s_b);
+        let k = line.kappa(s).abs();
+        if k > kmax {
+            match tight.last_mut() {
+                Some(t) if s - t.1 <= 1.5 * step => {
+                    t.1 = s;
+                    t.2 = t.2.max(k);
+                }
+                _ => tight.push((s, s, k)),
+            }
+        }
+    }
+    let reach = v.overall_length();
+    let mut out = Vec::new();
+    for (s0, s1, k_road) in tight {
+        let saturated = solution.kappas.iter().enumerate().any(|(i, k)| {
+            let s = problem.s(i);
+            s >= s0 - reach && s <= s1 && k.abs() >= kmax * (1.0 - 1e-9)
+        });
+        let edge_violated = found.iter().any(|d| {
+            (d.constraint == "road_left" || d.constraint == "road_right")
+                && d.s_end >= s0 - reach
+                && d.s_start <= s1 + reach
+        });
+        if !(saturated && edge_violated) {
+            continue;
+        }
+        // The outer edge is on the right of a left turn.
+        let k_signed = line.kappa(0.5 * (s0 + s1));
+        let w_out = if k_signed > 0.0 {
+            problem.road.right_width(0.5 * (s0 + s1))
+        } else {
+            problem.road.left_width(0.5 * (s0 + s1))
+        };
+        let front = v.wheelbase + v.front_overhang;
+        let outer = 1.0 / k_road + w_out - problem.margin;
+        let r1 = (outer * outer - front * front).max(0.0).sqrt() - 0.5 * v.width;
+        let needed = if r1 > 0.0 { 1.0 / r1 } else { k_road };
+        out.push(Diagnosis {
+            constraint: "curvature".into(),
+            body: "vehicle".into(),
+            s_start: s0,
+            s_end: s1,
+            violation: (needed - kmax).max(0.0),
+        });
+    }
     out
 }

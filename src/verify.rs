@@ -1,22 +1,43 @@
-//! Independent check of a plan. Shares no code with the optimiser's constraint rows:
+//! Independent check of a plan. It shares no code with the optimiser's constraint rows (no
+//! body points, no corridor, no spatial model, no `project_local`); it reads the road only
+//! through its definition (`frame(s)`, the widths and the segment curvatures) and the vehicle
+//! only through its parameters.
 //!
 //! - **Kinematics**: the `kappa` column is re-integrated with a Cartesian model
 //!   `(x, y, theta1, theta2)`: the rear axle moves on an exact circular arc per interval, the
-//!   interval ends where it crosses the road normal at the next sample, and `theta2` follows
-//!   from the no-slip condition of the trailer axle (RK4 in the distance driven). Every row's
-//!   poses must agree.
-//! - **Bodies**: the exact rectangles at every sample and at sub-samples between samples (the
-//!   Cartesian model gives the motion in between) must lie between the road edges (every edge
-//!   of each rectangle searched for its extreme lateral offset) and must not intersect any
-//!   obstacle polygon (`geo` polygon intersection).
-//! - **Inputs**: `|kappa| <= max_curvature` and `|kappa_i - kappa_{i-1}| <= rate * ds`.
+//!   interval ends where it crosses the road normal at the next sample (event location by
+//!   bisection), and `theta2` follows from the no-slip condition of the trailer axle (RK4 in
+//!   the distance driven). Every row's poses must agree with the re-integration, and its
+//!   road-aligned columns (`e_y`, `e_psi`, `beta`, `trailer_e_y`) with its poses.
+//! - **Bodies at an instant**: the exact rectangles. Road edges: every rectangle edge is
+//!   sampled at most [`EDGE_SPACING`] apart and each sample projected onto the reference line
+//!   (own Newton iteration); between two samples the lateral clearance is bounded from below
+//!   with the curvature of the level sets of `e` (`|d^2 e / dt^2| <= |kappa| / (1 - e kappa)`
+//!   along a straight edge), and an interval whose bound is not conclusive is subdivided. So a
+//!   side bulging over an edge between its corners is found, and a pass is a proof (up to
+//!   round-off), not a sampling. Obstacles: exact polygon intersection (`geo`), penetration
+//!   depth by separating axes, clearance by polygon distance.
+//! - **Bodies between instants**: per metre driven by the rear axle, no point of the tractor
+//!   moves faster than `max |(1 - kappa b, kappa a)|` over its corners and no point of the
+//!   trailer faster than `|v_hitch| (1 + rho_max / L2)`. Over a stretch of driven length `l`
+//!   every point therefore stays within `D = speed * l` of where it was at either end, so the
+//!   stretch is safe for a constraint when the clearances at its two ends add up to at least
+//!   `D`. Otherwise the stretch is bisected (the pose in the middle comes from the Cartesian
+//!   model) up to [`MAX_BISECTIONS`] times; what is still not proved safe is reported, with
+//!   the shortfall as its amount.
+//! - **Inputs**: `|kappa| <= max_curvature` and `|kappa_i - kappa_{i-1}| <= rate * ds`, and
+//!   evenly spaced rows.
 
-use crate::metrics::rect_extremes;
-use crate::ocp::Obstacle;
+// Comparisons are written `!(x <= limit)` on purpose: a NaN must fail a check, not pass it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// The (left, right) pairs are parallel arrays indexed by side.
+#![allow(clippy::needless_range_loop)]
+
+use crate::ocp::{Obstacle, Problem};
 use crate::plan::{Plan, PlanSample};
-use crate::road::Road;
-use crate::vehicle::{body_corners, trailer_pose, Body, Pose, Vehicle};
-use geo::{Intersects, LineString, Polygon};
+use crate::road::{wrap_angle, Road, Widths};
+use crate::vehicle::{Body, Pose, Vehicle};
+use geo::{Distance, Euclidean, Intersects, LineString, Polygon};
 use serde::Serialize;
 
 /// Tolerance on positions re-integrated by the Cartesian model, m.
@@ -25,21 +46,42 @@ pub const POSE_TOLERANCE: f64 = 1e-6;
 pub const HEADING_TOLERANCE: f64 = 1e-6;
 /// Tolerance on the input limits (round-off only).
 pub const INPUT_TOLERANCE: f64 = 1e-12;
-/// Sub-samples checked inside every sampling interval.
-pub const SUBSAMPLES: usize = 4;
+/// Largest spacing of the samples along a rectangle edge for the road-edge test, m.
+pub const EDGE_SPACING: f64 = 0.25;
+/// How often a stretch between two instants may be halved before a constraint that could
+/// not be proved to hold over it is reported.
+pub const MAX_BISECTIONS: u32 = 10;
+/// Poses between samples the check may add, per sampling interval on average: ample for any
+/// plan that keeps a clearance (a tight planner plan needs well under one per interval), and
+/// a bound on the work for absurd rows. What is still open when it runs out is reported.
+pub const BISECTION_BUDGET_PER_INTERVAL: usize = 64;
+/// How often an interval along a rectangle edge may be halved.
+const MAX_EDGE_DEPTH: u32 = 12;
+/// Largest distance of a foot point from its arc-length hint, m: larger than the error of
+/// any hint (distance along the body vs. along the road), smaller than the gap between the
+/// passes of a self-overlapping road.
+const MAX_TRAVEL: f64 = 15.0;
+/// Beyond this bounding-box distance an obstacle is not measured exactly, m (the box distance
+/// is a lower bound of the true one).
+const FAR: f64 = 5.0;
 
 /// One failed check.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Failure {
-    /// `kinematics`, `road_left`, `road_right`, `obstacle:<j>`, `curvature`,
-    /// `curvature_rate`, `initial_state`.
+    /// `kinematics`, `sampling`, `initial_state`, `road_left`, `road_right`,
+    /// `obstacle:<j>`, `curvature`, `curvature_rate`.
     pub constraint: String,
     /// `tractor`, `trailer` or `vehicle`.
     pub body: String,
-    /// Arc length of the sample (or sub-sample).
+    /// Arc length of the sample (or of the pose between samples).
     pub s: f64,
-    /// By how much it fails (m, rad or 1/m).
+    /// By how much it fails (m, rad or 1/m). Between samples: by how much the clearances fall
+    /// short of the motion bound (an upper bound of the possible overlap).
     pub amount: f64,
+    /// True when found between samples.
+    pub between_samples: bool,
+    /// What exactly differs (kinematics and sampling checks), else empty.
+    pub detail: String,
 }
 
 /// Result of [`check`].
@@ -51,6 +93,11 @@ pub struct CheckReport {
     pub max_position_error: f64,
     /// Largest heading difference, rad.
     pub max_heading_error: f64,
+    /// Smallest proved clearance of a body to a road edge or obstacle over all instants
+    /// tested, m (negative: overlap).
+    pub min_clearance: f64,
+    /// Vehicle poses tested (samples and poses between them).
+    pub instants: usize,
     /// Every failure, in order of `s`.
     pub failures: Vec<Failure>,
 }
@@ -58,8 +105,7 @@ pub struct CheckReport {
 impl CheckReport {
     /// Failures merged into stretches: one line per (constraint, body) and run of samples.
     pub fn summary(&self) -> Vec<String> {
-        let mut lines: Vec<String> = Vec::new();
-        let mut runs: Vec<(String, String, f64, f64, f64)> = Vec::new();
+        let mut runs: Vec<(String, String, f64, f64, f64, bool, String)> = Vec::new();
         for f in &self.failures {
             match runs
                 .iter_mut()
@@ -67,18 +113,246 @@ impl CheckReport {
             {
                 Some(r) => {
                     r.3 = f.s;
-                    r.4 = r.4.max(f.amount);
+                    // NaN amounts (unreadable rows) must survive the merge.
+                    r.4 = if f.amount.is_nan() {
+                        f.amount
+                    } else {
+                        r.4.max(f.amount)
+                    };
+                    r.5 &= f.between_samples;
+                    if r.6.is_empty() {
+                        r.6 = f.detail.clone();
+                    }
                 }
-                None => runs.push((f.constraint.clone(), f.body.clone(), f.s, f.s, f.amount)),
+                None => runs.push((
+                    f.constraint.clone(),
+                    f.body.clone(),
+                    f.s,
+                    f.s,
+                    f.amount,
+                    f.between_samples,
+                    f.detail.clone(),
+                )),
             }
         }
-        for (c, b, s0, s1, a) in runs {
-            lines.push(format!(
-                "{c} ({b}) fails over s = {s0:.2} .. {s1:.2} m by up to {a:.4}"
-            ));
-        }
-        lines
+        runs.into_iter()
+            .map(|(c, b, s0, s1, a, between, detail)| {
+                let unit = match c.as_str() {
+                    "curvature" | "curvature_rate" => " 1/m",
+                    "road_left" | "road_right" => " m",
+                    c if c.starts_with("obstacle") => " m",
+                    _ => "",
+                };
+                let mut line =
+                    format!("{c} ({b}) fails over s = {s0:.2} .. {s1:.2} m by up to {a:.4}{unit}");
+                if between {
+                    line.push_str(" (between samples: clearance below the motion bound)");
+                }
+                if !detail.is_empty() {
+                    line.push_str(&format!(" [{detail}]"));
+                }
+                line
+            })
+            .collect()
     }
+
+    fn fail(&mut self, constraint: &str, body: &str, s: f64, amount: f64) {
+        self.failures.push(Failure {
+            constraint: constraint.to_string(),
+            body: body.to_string(),
+            s,
+            amount,
+            between_samples: false,
+            detail: String::new(),
+        });
+    }
+
+    fn fail_detail(&mut self, constraint: &str, body: &str, s: f64, amount: f64, detail: String) {
+        self.fail(constraint, body, s, amount);
+        if let Some(f) = self.failures.last_mut() {
+            f.detail = detail;
+        }
+    }
+}
+
+/// Checks a plan against everything its problem demands: [`check`], plus the sampling
+/// (`s_0`, `ds`, `N`), the initial state and the fixed first input of the problem.
+pub fn check_problem(problem: &Problem, plan: &Plan) -> CheckReport {
+    let mut rep = check(&problem.road, &problem.vehicle, &problem.obstacles, plan);
+    let rows = plan.samples.len();
+    if rows != problem.n + 1 {
+        rep.fail_detail(
+            "sampling",
+            "vehicle",
+            problem.s0,
+            (rows as f64 - (problem.n + 1) as f64).abs(),
+            format!("{rows} rows, the scenario has N + 1 = {}", problem.n + 1),
+        );
+    }
+    if !((plan.ds - problem.ds).abs() <= 1e-9 * problem.ds.max(1.0)) {
+        rep.fail_detail(
+            "sampling",
+            "vehicle",
+            problem.s0,
+            (plan.ds - problem.ds).abs(),
+            format!(
+                "row spacing {} m, the scenario's ds is {} m",
+                plan.ds, problem.ds
+            ),
+        );
+    }
+    if let Some(first) = plan.samples.first() {
+        if !((first.s - problem.s0).abs() <= POSE_TOLERANCE) {
+            rep.fail_detail(
+                "sampling",
+                "vehicle",
+                first.s,
+                (first.s - problem.s0).abs(),
+                format!(
+                    "first row at s = {}, the scenario starts at {}",
+                    first.s, problem.s0
+                ),
+            );
+        }
+        let names = ["e_y", "e_psi", "beta"];
+        for (c, name) in names.iter().enumerate() {
+            let d = (first.z[c] - problem.z0[c]).abs();
+            if !(d <= POSE_TOLERANCE) {
+                rep.fail_detail(
+                    "initial_state",
+                    "vehicle",
+                    first.s,
+                    d,
+                    format!(
+                        "{name} = {}, the scenario's initial {name} is {}",
+                        first.z[c], problem.z0[c]
+                    ),
+                );
+            }
+        }
+        let d = (first.kappa - problem.kappa0).abs();
+        if !(d <= INPUT_TOLERANCE) {
+            rep.fail_detail(
+                "initial_state",
+                "vehicle",
+                first.s,
+                d,
+                format!(
+                    "kappa_0 = {}, the scenario's initial kappa is {}",
+                    first.kappa, problem.kappa0
+                ),
+            );
+        }
+    }
+    rep.failures.sort_by(|a, b| a.s.total_cmp(&b.s));
+    rep.ok = rep.failures.is_empty();
+    rep
+}
+
+/// Checks a plan against the road, obstacles and vehicle limits.
+pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan) -> CheckReport {
+    let mut rep = CheckReport {
+        min_clearance: f64::INFINITY,
+        ..CheckReport::default()
+    };
+    let samples = &plan.samples;
+    if samples.len() < 2 {
+        rep.fail_detail(
+            "sampling",
+            "vehicle",
+            samples.first().map_or(0.0, |p| p.s),
+            f64::INFINITY,
+            "a plan needs at least two rows".into(),
+        );
+        rep.ok = false;
+        return rep;
+    }
+    // Rows must be evenly spaced and ahead of each other: the rate limit is per ds and the
+    // event location drives forwards.
+    let ds = samples[1].s - samples[0].s;
+    if !(ds.is_finite() && ds > 0.0 && samples[0].s.is_finite()) {
+        rep.fail_detail(
+            "sampling",
+            "vehicle",
+            samples[0].s,
+            f64::INFINITY,
+            format!(
+                "the first two rows are at s = {} and {}",
+                samples[0].s, samples[1].s
+            ),
+        );
+        rep.ok = false;
+        return rep;
+    }
+    for (i, smp) in samples.iter().enumerate() {
+        let want = samples[0].s + i as f64 * ds;
+        let d = (smp.s - want).abs();
+        if !(d <= 1e-6 * (1.0 + want.abs())) {
+            rep.fail_detail(
+                "sampling",
+                "vehicle",
+                smp.s,
+                d,
+                format!(
+                    "row {i} is at s = {}, even spacing puts it at {want}",
+                    smp.s
+                ),
+            );
+            rep.ok = false;
+            return rep;
+        }
+    }
+    let ctx = Ctx::new(road, vehicle, obstacles, samples.len() - 1);
+
+    let first = &samples[0];
+    let mut car = Cart {
+        x: first.tractor.x,
+        y: first.tractor.y,
+        th1: first.tractor.theta,
+        th2: first.trailer.theta,
+    };
+    compare_row(&mut rep, &ctx, &car, first);
+    let mut inst_a = ctx.instant(&mut rep, first.s, first.tractor, first.trailer, false);
+    let rate = vehicle.max_curvature_rate * ds;
+    for (i, smp) in samples.iter().enumerate() {
+        let k = smp.kappa;
+        if !(k.abs() <= vehicle.max_curvature + INPUT_TOLERANCE) {
+            rep.fail(
+                "curvature",
+                "vehicle",
+                smp.s,
+                k.abs() - vehicle.max_curvature,
+            );
+        }
+        // The last row repeats the last input; the rate limit applies to applied inputs.
+        if i >= 1 && i + 1 < samples.len() {
+            let d = (k - samples[i - 1].kappa).abs();
+            if !(d <= rate + INPUT_TOLERANCE) {
+                rep.fail("curvature_rate", "vehicle", smp.s, d - rate);
+            }
+        }
+    }
+    for i in 0..samples.len() - 1 {
+        let k = samples[i].kappa;
+        let l = ctx.drive_to_normal(&car, k, samples[i + 1].s, ds);
+        let next = car.drive(vehicle, k, l, 200);
+        let row = &samples[i + 1];
+        compare_row(&mut rep, &ctx, &next, row);
+        let inst_b = ctx.instant(&mut rep, row.s, row.tractor, row.trailer, false);
+        let seg = Stretch {
+            car,
+            kappa: k,
+            s0: samples[i].s,
+            ds,
+            l_total: l,
+        };
+        ctx.certify(&mut rep, &seg, (0.0, &inst_a), (l, &inst_b), 0, None);
+        inst_a = inst_b;
+        car = next;
+    }
+    rep.failures.sort_by(|a, b| a.s.total_cmp(&b.s));
+    rep.ok = rep.failures.is_empty();
+    rep
 }
 
 /// Cartesian state of the vehicle.
@@ -91,6 +365,7 @@ struct Cart {
 }
 
 impl Cart {
+    /// Rear axle after driving `l` on the circle of curvature `k`.
     fn p1_after(&self, k: f64, l: f64) -> (f64, f64, f64) {
         let th = self.th1 + k * l;
         if (k * l).abs() < 1e-9 {
@@ -105,7 +380,10 @@ impl Cart {
         }
     }
 
+    /// The state after driving `l` with curvature `k`; `theta2` by RK4 in `steps` steps of
+    /// `d theta2 / dl = (sin beta + M1 kappa cos beta) / L2`.
     fn drive(&self, v: &Vehicle, k: f64, l: f64, steps: usize) -> Cart {
+        let steps = steps.max(1);
         let h = l / steps as f64;
         let rate = |th1: f64, th2: f64| {
             let b: f64 = th1 - th2;
@@ -126,121 +404,146 @@ impl Cart {
         Cart { x, y, th1, th2 }
     }
 
+    /// Tractor rear-axle and trailer-axle poses (DESIGN geometry, computed here rather than
+    /// borrowed from the planner).
     fn poses(&self, v: &Vehicle) -> (Pose, Pose) {
         let tractor = Pose {
             x: self.x,
             y: self.y,
             theta: self.th1,
         };
-        (tractor, trailer_pose(v, tractor, self.th1 - self.th2))
+        let hx = self.x + v.hitch_offset * self.th1.cos();
+        let hy = self.y + v.hitch_offset * self.th1.sin();
+        let trailer = Pose {
+            x: hx - v.trailer_length * self.th2.cos(),
+            y: hy - v.trailer_length * self.th2.sin(),
+            theta: self.th2,
+        };
+        (tractor, trailer)
     }
 }
 
-/// Checks a plan against the road, obstacles and vehicle limits.
-pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan) -> CheckReport {
-    let mut rep = CheckReport::default();
-    let samples = &plan.samples;
-    if samples.is_empty() {
-        rep.failures.push(Failure {
-            constraint: "kinematics".into(),
-            body: "vehicle".into(),
-            s: 0.0,
-            amount: f64::INFINITY,
-        });
-        return rep;
-    }
-    let polys: Vec<Polygon<f64>> = obstacles
-        .iter()
-        .map(|o| {
-            Polygon::new(
-                LineString::from(o.polygon.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
-                vec![],
-            )
-        })
-        .collect();
-    let check_bodies = |rep: &mut CheckReport, s: f64, tractor: Pose, trailer: Pose| {
-        for (body, pose, hint) in [
-            (Body::Tractor, tractor, s),
-            (
-                Body::Trailer,
-                trailer,
-                s + vehicle.hitch_offset - vehicle.trailer_length,
-            ),
-        ] {
-            let (_, _, cl, cr) = rect_extremes(road, vehicle, body, pose, hint);
-            if cl < 0.0 {
-                rep.failures.push(Failure {
-                    constraint: "road_left".into(),
-                    body: body.name().into(),
-                    s,
-                    amount: -cl,
-                });
-            }
-            if cr < 0.0 {
-                rep.failures.push(Failure {
-                    constraint: "road_right".into(),
-                    body: body.name().into(),
-                    s,
-                    amount: -cr,
-                });
-            }
-            let c = body_corners(vehicle, body, pose);
-            let rect = Polygon::new(
-                LineString::from(c.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
-                vec![],
-            );
-            for (j, poly) in polys.iter().enumerate() {
-                if rect.intersects(poly) {
-                    rep.failures.push(Failure {
-                        constraint: format!("obstacle:{j}"),
-                        body: body.name().into(),
-                        s,
-                        amount: penetration(&c, &obstacles[j].polygon),
-                    });
+/// One sampling interval: the state at its start and its input.
+struct Stretch {
+    car: Cart,
+    kappa: f64,
+    s0: f64,
+    ds: f64,
+    l_total: f64,
+}
+
+/// Clearances of both bodies at one instant: `[body][constraint]`, constraint 0 = left road
+/// edge, 1 = right road edge, 2 + j = obstacle j. Proved lower bounds (negative: violated).
+struct Instant {
+    clear: [Vec<f64>; 2],
+}
+
+/// Road and vehicle data the checks need, computed once.
+struct Ctx<'a> {
+    road: &'a Road,
+    vehicle: &'a Vehicle,
+    polys: Vec<Polygon<f64>>,
+    convex: Vec<bool>,
+    boxes: Vec<[f64; 4]>,
+    /// Bound of `|d^2 e / dt^2|` along a straight line near the road.
+    k_bound: f64,
+    /// Lipschitz constant of the widths along a straight line (0 for constant widths).
+    w_lip: f64,
+    /// Largest distance of a body point from the rear axle (for the heading tolerance).
+    reach: f64,
+    /// Poses between samples that may still be added.
+    budget: std::cell::Cell<usize>,
+}
+
+const BODIES: [Body; 2] = [Body::Tractor, Body::Trailer];
+
+impl<'a> Ctx<'a> {
+    fn new(
+        road: &'a Road,
+        vehicle: &'a Vehicle,
+        obstacles: &[Obstacle],
+        intervals: usize,
+    ) -> Ctx<'a> {
+        let polys: Vec<Polygon<f64>> = obstacles
+            .iter()
+            .map(|o| {
+                Polygon::new(
+                    LineString::from(o.polygon.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+                    vec![],
+                )
+            })
+            .collect();
+        let convex = obstacles.iter().map(|o| is_convex(&o.polygon)).collect();
+        let boxes = obstacles.iter().map(|o| bbox(&o.polygon)).collect();
+        let (wl, wr) = road.widths.max();
+        let mut k_bound: f64 = 0.0;
+        let mut d_min: f64 = 1.0;
+        for seg in road.line.segments() {
+            // A clothoid's curvature is linear in s: its extremes are at its ends.
+            for k in [seg.k0, seg.k1] {
+                if k.abs() > 0.0 {
+                    let inner = if k > 0.0 { wl } else { wr };
+                    let d = (1.0 - k.abs() * (inner + EDGE_SPACING)).max(0.02);
+                    d_min = d_min.min(d);
+                    k_bound = k_bound.max(k.abs() / d);
                 }
             }
         }
-    };
-
-    let first = &samples[0];
-    let mut car = Cart {
-        x: first.tractor.x,
-        y: first.tractor.y,
-        th1: first.tractor.theta,
-        th2: first.trailer.theta,
-    };
-    compare_row(&mut rep, vehicle, &car, first);
-    check_bodies(&mut rep, first.s, first.tractor, first.trailer);
-    let rate = vehicle.max_curvature_rate * plan.ds;
-    for i in 0..samples.len() - 1 {
-        let k = samples[i].kappa;
-        if k.abs() > vehicle.max_curvature + INPUT_TOLERANCE {
-            rep.failures.push(Failure {
-                constraint: "curvature".into(),
-                body: "vehicle".into(),
-                s: samples[i].s,
-                amount: k.abs() - vehicle.max_curvature,
-            });
-        }
-        if i >= 1 {
-            let d = (k - samples[i - 1].kappa).abs();
-            if d > rate + INPUT_TOLERANCE {
-                rep.failures.push(Failure {
-                    constraint: "curvature_rate".into(),
-                    body: "vehicle".into(),
-                    s: samples[i].s,
-                    amount: d - rate,
-                });
+        let w_lip = match &road.widths {
+            Widths::Constant { .. } => 0.0,
+            Widths::Table { s, left, right } => {
+                let mut m: f64 = 0.0;
+                for j in 1..s.len() {
+                    let h = s[j] - s[j - 1];
+                    if h > 0.0 {
+                        m = m.max(((left[j] - left[j - 1]) / h).abs());
+                        m = m.max(((right[j] - right[j - 1]) / h).abs());
+                    }
+                }
+                // ds/dt <= 1 / (1 - e kappa) along a unit-speed line.
+                m / d_min
             }
+        };
+        let v = vehicle;
+        let front = v.wheelbase + v.front_overhang;
+        let rear = -v.hitch_offset + v.trailer_length + v.trailer_rear_overhang;
+        let reach = front.max(rear).max(v.rear_overhang).hypot(0.5 * v.width);
+        Ctx {
+            road,
+            vehicle,
+            polys,
+            convex,
+            boxes,
+            k_bound,
+            w_lip,
+            reach,
+            budget: std::cell::Cell::new(
+                BISECTION_BUDGET_PER_INTERVAL.saturating_mul(intervals.max(1)),
+            ),
         }
-        // Distance to drive until the rear axle crosses the road normal at s_{i+1}.
-        let target = road.frame(samples[i + 1].s);
+    }
+
+    fn n_constraints(&self) -> usize {
+        2 + self.polys.len()
+    }
+
+    fn constraint_name(&self, c: usize) -> String {
+        match c {
+            0 => "road_left".into(),
+            1 => "road_right".into(),
+            j => format!("obstacle:{}", j - 2),
+        }
+    }
+
+    /// Rear-axle distance to drive with curvature `k` until the rear axle crosses the road
+    /// normal at `s_next`.
+    fn drive_to_normal(&self, car: &Cart, k: f64, s_next: f64, ds: f64) -> f64 {
+        let target = self.road.frame(s_next);
         let t = target.tangent();
         let g = |l: f64| {
             let (x, y, _) = car.p1_after(k, l);
             (x - target.x) * t[0] + (y - target.y) * t[1]
         };
-        let ds = samples[i + 1].s - samples[i].s;
         let (mut lo, mut hi) = (0.0, 4.0 * ds.abs().max(1e-6));
         while g(hi) < 0.0 && hi < 1e3 {
             hi *= 2.0;
@@ -253,67 +556,682 @@ pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan
                 hi = mid;
             }
         }
-        let l = 0.5 * (lo + hi);
-        // Bodies between the samples.
-        for sub in 1..SUBSAMPLES {
-            let f = sub as f64 / SUBSAMPLES as f64;
-            let c = car.drive(vehicle, k, f * l, 50);
-            let (tp, rp) = c.poses(vehicle);
-            check_bodies(&mut rep, samples[i].s + f * ds, tp, rp);
-        }
-        car = car.drive(vehicle, k, l, 200);
-        compare_row(&mut rep, vehicle, &car, &samples[i + 1]);
-        check_bodies(&mut rep, samples[i + 1].s, samples[i + 1].tractor, samples[i + 1].trailer);
+        0.5 * (lo + hi)
     }
-    rep.failures.sort_by(|a, b| a.s.total_cmp(&b.s));
-    rep.ok = rep.failures.is_empty();
-    rep
+
+    /// Largest speed of any point of `body` per metre driven by the rear axle with
+    /// curvature `k`.
+    fn speed(&self, body: Body, k: f64) -> f64 {
+        let v = self.vehicle;
+        let h = 0.5 * v.width;
+        match body {
+            Body::Tractor => {
+                // Velocity of the point (a, b) in the tractor frame: (1 - k b, k a); its norm
+                // is convex in (a, b), so the corners give the maximum.
+                let (r, f) = (-v.rear_overhang, v.wheelbase + v.front_overhang);
+                [(r, -h), (r, h), (f, -h), (f, h)]
+                    .iter()
+                    .map(|&(a, b)| (1.0 - k * b).hypot(k * a))
+                    .fold(0.0, f64::max)
+            }
+            Body::Trailer => {
+                let vh = 1.0f64.hypot(k * v.hitch_offset);
+                let rho = (v.trailer_length + v.trailer_rear_overhang).hypot(h);
+                vh * (1.0 + rho / v.trailer_length)
+            }
+        }
+    }
+
+    /// Tests both bodies at one pose; records failures; returns the proved clearances.
+    fn instant(
+        &self,
+        rep: &mut CheckReport,
+        s: f64,
+        tractor: Pose,
+        trailer: Pose,
+        between: bool,
+    ) -> Instant {
+        rep.instants += 1;
+        let v = self.vehicle;
+        let nc = self.n_constraints();
+        let mut clear = [vec![f64::INFINITY; nc], vec![f64::INFINITY; nc]];
+        for (bi, body) in BODIES.iter().enumerate() {
+            let (pose, hint) = match body {
+                Body::Tractor => (tractor, s),
+                Body::Trailer => (trailer, s + v.hitch_offset - v.trailer_length),
+            };
+            let (r, f) = match body {
+                Body::Tractor => (-v.rear_overhang, v.wheelbase + v.front_overhang),
+                Body::Trailer => (-v.trailer_rear_overhang, v.trailer_length),
+            };
+            let h = 0.5 * v.width;
+            let along = [r, f, f, r];
+            let corners = [
+                pose_point(&pose, r, -h),
+                pose_point(&pose, f, -h),
+                pose_point(&pose, f, h),
+                pose_point(&pose, r, h),
+            ];
+            // Road edges.
+            let mut acc = EdgeAcc::default();
+            for e in 0..4 {
+                self.edge(
+                    corners[e],
+                    corners[(e + 1) % 4],
+                    hint + along[e],
+                    hint + along[(e + 1) % 4],
+                    &mut acc,
+                );
+            }
+            for side in 0..2 {
+                let name = if side == 0 { "road_left" } else { "road_right" };
+                let worst = acc.worst[side];
+                if worst < 0.0 || worst.is_nan() {
+                    push_failure(rep, name, body.name(), s, -worst, between);
+                } else if acc.lb[side] < 0.0 {
+                    // Not proved to hold even after subdivision: touching within round-off.
+                    push_failure(rep, name, body.name(), s, -acc.lb[side], between);
+                }
+                clear[bi][side] = acc.lb[side].min(worst);
+            }
+            // Obstacles.
+            let rect = Polygon::new(
+                LineString::from(corners.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+                vec![],
+            );
+            let rb = bbox(&corners);
+            for (j, poly) in self.polys.iter().enumerate() {
+                let bd = box_distance(&rb, &self.boxes[j]);
+                let c = if bd > FAR {
+                    bd
+                } else if rect.intersects(poly) {
+                    let depth = if self.convex[j] {
+                        sat_depth(&corners, poly)
+                    } else {
+                        vertex_depth(&corners, poly)
+                    };
+                    let depth = depth.max(1e-12);
+                    push_failure(
+                        rep,
+                        &format!("obstacle:{j}"),
+                        body.name(),
+                        s,
+                        depth,
+                        between,
+                    );
+                    -depth
+                } else {
+                    Euclidean.distance(&rect, poly)
+                };
+                clear[bi][2 + j] = c;
+            }
+        }
+        for c in clear.iter().flatten() {
+            rep.min_clearance = rep.min_clearance.min(*c);
+        }
+        Instant { clear }
+    }
+
+    /// Bounds the motion between two instants of one interval (rear-axle distances `la`,
+    /// `lb` from its start) and bisects until every constraint is proved or cannot be proved
+    /// within [`MAX_BISECTIONS`] halvings. `pending` marks the (body, constraint) pairs still
+    /// to prove, `None` for all.
+    fn certify(
+        &self,
+        rep: &mut CheckReport,
+        seg: &Stretch,
+        (la, a): (f64, &Instant),
+        (lb, b): (f64, &Instant),
+        depth: u32,
+        pending: Option<&[bool]>,
+    ) {
+        let nc = self.n_constraints();
+        let slack = POSE_TOLERANCE + HEADING_TOLERANCE * self.reach;
+        let s_at = |l: f64| {
+            if seg.l_total > 0.0 {
+                seg.s0 + seg.ds * l / seg.l_total
+            } else {
+                seg.s0
+            }
+        };
+        let left = MAX_BISECTIONS.saturating_sub(depth);
+        let mut open = vec![false; 2 * nc];
+        let mut any = false;
+        for (bi, body) in BODIES.iter().enumerate() {
+            let reach = self.speed(*body, seg.kappa) * (lb - la).abs() + slack;
+            for c in 0..nc {
+                let idx = bi * nc + c;
+                if pending.is_some_and(|p| !p[idx]) {
+                    continue;
+                }
+                let (ca, cb) = (a.clear[bi][c], b.clear[bi][c]);
+                // A failure at either end is already reported there.
+                if !(ca >= 0.0 && cb >= 0.0) || ca + cb >= reach {
+                    continue;
+                }
+                // Halving `left` more times shrinks the reach to reach / 2^left (plus the
+                // slack); if the clearances at hand cannot cover even that, and the pose in
+                // the middle is no further away than these ends, bisection cannot prove it.
+                let finest = (reach - slack) / f64::powi(2.0, left as i32) + slack;
+                if left == 0 || ca + cb < 0.5 * finest || self.budget.get() == 0 {
+                    let name = self.constraint_name(c);
+                    let short = 0.5 * (reach - ca - cb);
+                    push_failure(rep, &name, body.name(), s_at(0.5 * (la + lb)), short, true);
+                    if self.budget.get() == 0 {
+                        if let Some(f) = rep.failures.last_mut() {
+                            f.detail = "not proved: the check's bisection budget ran out".into();
+                        }
+                    }
+                } else {
+                    open[idx] = true;
+                    any = true;
+                }
+            }
+        }
+        if !any {
+            return;
+        }
+        self.budget.set(self.budget.get().saturating_sub(1));
+        let lm = 0.5 * (la + lb);
+        let steps = ((200.0 * lm / seg.l_total.max(1e-12)).ceil() as usize).clamp(4, 200);
+        let mid = seg.car.drive(self.vehicle, seg.kappa, lm, steps);
+        let (tp, rp) = mid.poses(self.vehicle);
+        let m = self.instant(rep, s_at(lm), tp, rp, true);
+        self.certify(rep, seg, (la, a), (lm, &m), depth + 1, Some(&open));
+        self.certify(rep, seg, (lm, &m), (lb, b), depth + 1, Some(&open));
+    }
+
+    /// Lateral clearances along one rectangle edge from `p` to `q` (hints `hp`, `hq`).
+    fn edge(&self, p: [f64; 2], q: [f64; 2], hp: f64, hq: f64, acc: &mut EdgeAcc) {
+        let len = (q[0] - p[0]).hypot(q[1] - p[1]);
+        let m = if len.is_finite() {
+            ((len / EDGE_SPACING).ceil() as usize).clamp(1, 100_000)
+        } else {
+            1
+        };
+        let at = |t: f64| [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+        let mut hint = hp;
+        let mut prev: Option<EdgeSample> = None;
+        for j in 0..=m {
+            let t = j as f64 / m as f64;
+            let guess = if j == 0 {
+                hp
+            } else {
+                hint + (hq - hp) / m as f64
+            };
+            let smp = self.edge_sample(at(t), t, guess);
+            acc.take(&smp);
+            if let Some(pr) = prev {
+                self.edge_interval(&at, &pr, &smp, len, 0, acc);
+            }
+            if smp.s.is_finite() {
+                hint = smp.s;
+            }
+            prev = Some(smp);
+        }
+        // Refine the amount of a violation around the worst sample found on this edge.
+        for side in 0..2 {
+            if acc.worst[side] < 0.0 && acc.worst_edge_new[side] {
+                let t0 = acc.worst_t[side];
+                let h = 1.0 / m as f64;
+                let hs = acc.worst_s[side];
+                let f = |t: f64| self.edge_sample(at(t), t, hs).f[side];
+                let v = golden_min(&f, (t0 - h).max(0.0), (t0 + h).min(1.0));
+                acc.worst[side] = acc.worst[side].min(v);
+            }
+            acc.worst_edge_new[side] = false;
+        }
+    }
+
+    /// Lower bound of the clearances on the interval between two edge samples; halves the
+    /// interval while the bound cannot decide.
+    #[allow(clippy::too_many_arguments)]
+    fn edge_interval(
+        &self,
+        at: &dyn Fn(f64) -> [f64; 2],
+        a: &EdgeSample,
+        b: &EdgeSample,
+        len: f64,
+        depth: u32,
+        acc: &mut EdgeAcc,
+    ) {
+        let h = (b.t - a.t) * len;
+        let mut undecided = false;
+        let mut lbs = [0.0; 2];
+        for side in 0..2 {
+            let (fa, fb) = (a.f[side], b.f[side]);
+            if !(fa.is_finite() && fb.is_finite()) {
+                lbs[side] = f64::NEG_INFINITY;
+                continue;
+            }
+            let lb = interval_lower_bound(fa, fb, h, self.k_bound) - 0.5 * self.w_lip * h;
+            lbs[side] = lb;
+            if lb < 0.0 && fa >= 0.0 && fb >= 0.0 {
+                undecided = true;
+            }
+        }
+        if undecided && depth < MAX_EDGE_DEPTH {
+            let tm = 0.5 * (a.t + b.t);
+            let m = self.edge_sample(at(tm), tm, 0.5 * (a.s + b.s));
+            acc.take(&m);
+            self.edge_interval(at, a, &m, len, depth + 1, acc);
+            self.edge_interval(at, &m, b, len, depth + 1, acc);
+            return;
+        }
+        for side in 0..2 {
+            acc.lb[side] = acc.lb[side].min(lbs[side]);
+        }
+    }
+
+    /// Projects one edge point and measures its clearances to both edges.
+    fn edge_sample(&self, p: [f64; 2], t: f64, hint: f64) -> EdgeSample {
+        match project(self.road, p, hint) {
+            Some((s, e)) => EdgeSample {
+                t,
+                s,
+                f: [self.road.left_width(s) - e, self.road.right_width(s) + e],
+            },
+            None => {
+                // No foot point near the hint: the point is far off the road's frame. Measure
+                // its offset from the hint's normal to tell the side.
+                let fr = self.road.frame(hint);
+                let n = fr.normal();
+                let e = (p[0] - fr.x) * n[0] + (p[1] - fr.y) * n[1];
+                let off = if e.is_finite() {
+                    e.abs().max(1e-9)
+                } else {
+                    f64::INFINITY
+                };
+                let f = if e >= 0.0 {
+                    [-(off - self.road.left_width(hint)).max(1e-9), f64::INFINITY]
+                } else {
+                    [
+                        f64::INFINITY,
+                        -(off - self.road.right_width(hint)).max(1e-9),
+                    ]
+                };
+                let f = if e.is_nan() { [f64::NAN, f64::NAN] } else { f };
+                EdgeSample { t, s: f64::NAN, f }
+            }
+        }
+    }
 }
 
-fn compare_row(rep: &mut CheckReport, v: &Vehicle, car: &Cart, row: &PlanSample) {
+/// One sample on a rectangle edge: its parameter, foot point and clearances (left, right).
+#[derive(Debug, Clone, Copy)]
+struct EdgeSample {
+    t: f64,
+    s: f64,
+    f: [f64; 2],
+}
+
+/// Running results over the edges of one rectangle.
+#[derive(Debug, Clone, Copy)]
+struct EdgeAcc {
+    /// Smallest sampled clearance (left, right).
+    worst: [f64; 2],
+    /// Where on the current edge it was found.
+    worst_t: [f64; 2],
+    worst_s: [f64; 2],
+    worst_edge_new: [bool; 2],
+    /// Proved lower bound.
+    lb: [f64; 2],
+}
+
+impl Default for EdgeAcc {
+    fn default() -> Self {
+        EdgeAcc {
+            worst: [f64::INFINITY; 2],
+            worst_t: [0.0; 2],
+            worst_s: [0.0; 2],
+            worst_edge_new: [false; 2],
+            lb: [f64::INFINITY; 2],
+        }
+    }
+}
+
+impl EdgeAcc {
+    fn take(&mut self, smp: &EdgeSample) {
+        for side in 0..2 {
+            let f = smp.f[side];
+            if f < self.worst[side] || (f.is_nan() && !self.worst[side].is_nan()) {
+                self.worst[side] = f;
+                self.worst_t[side] = smp.t;
+                self.worst_s[side] = if smp.s.is_finite() {
+                    smp.s
+                } else {
+                    self.worst_s[side]
+                };
+                self.worst_edge_new[side] = true;
+            }
+            if f.is_nan() {
+                self.lb[side] = f64::NAN;
+            }
+        }
+    }
+}
+
+fn push_failure(
+    rep: &mut CheckReport,
+    constraint: &str,
+    body: &str,
+    s: f64,
+    amount: f64,
+    between: bool,
+) {
+    rep.failures.push(Failure {
+        constraint: constraint.to_string(),
+        body: body.to_string(),
+        s,
+        amount,
+        between_samples: between,
+        detail: String::new(),
+    });
+}
+
+/// Smallest value on `[0, h]` of any function with end values `f0`, `f1` and
+/// `|f''| <= k`: the minimum of `f0 + m u - k/2 u (h - u)` with `m = (f1 - f0) / h`.
+fn interval_lower_bound(f0: f64, f1: f64, h: f64, k: f64) -> f64 {
+    if !(h > 0.0) || k <= 0.0 {
+        return f0.min(f1);
+    }
+    let m = (f1 - f0) / h;
+    let u = (0.5 * h - m / k).clamp(0.0, h);
+    let q = f0 + m * u - 0.5 * k * u * (h - u);
+    q.min(f0).min(f1)
+}
+
+/// Golden-section minimum of `f` on `[lo, hi]`.
+fn golden_min(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    let g = 0.618_033_988_749_895;
+    let mut x1 = hi - g * (hi - lo);
+    let mut x2 = lo + g * (hi - lo);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    let mut best = f1.min(f2);
+    for _ in 0..40 {
+        if f1 > f2 {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = f(x2);
+        } else {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = f(x1);
+        }
+        best = best.min(f1).min(f2);
+    }
+    best
+}
+
+/// Foot point of `p` on the reference line near `hint`: `(s, e)`. Safeguarded Newton on
+/// `g(s) = (p - c(s)) . t(s)`, which decreases with slope `-(1 - e kappa)` where the frame is
+/// valid; falls back to bisection once a sign change is bracketed.
+fn project(road: &Road, p: [f64; 2], hint: f64) -> Option<(f64, f64)> {
+    if !(p[0].is_finite() && p[1].is_finite() && hint.is_finite()) {
+        return None;
+    }
+    let eval = |s: f64| {
+        let f = road.frame(s);
+        let (dx, dy) = (p[0] - f.x, p[1] - f.y);
+        let t = f.tangent();
+        let n = f.normal();
+        (dx * t[0] + dy * t[1], dx * n[0] + dy * n[1], f.kappa)
+    };
+    let mut s = hint;
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for _ in 0..80 {
+        let (g, e, k) = eval(s);
+        if !g.is_finite() {
+            return None;
+        }
+        if g.abs() < 1e-11 {
+            return (1.0 - e * k > 0.0).then_some((s, e));
+        }
+        if g > 0.0 {
+            lo = lo.max(s);
+        } else {
+            hi = hi.min(s);
+        }
+        let d = 1.0 - e * k;
+        let mut next = s + if d > 0.2 { g / d } else { g }.clamp(-2.0, 2.0);
+        if lo.is_finite() && hi.is_finite() && !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - hint).abs() > MAX_TRAVEL {
+            return None;
+        }
+        if (next - s).abs() < 1e-13 {
+            let (_, e, k) = eval(next);
+            return (1.0 - e * k > 0.0).then_some((next, e));
+        }
+        s = next;
+    }
+    None
+}
+
+fn pose_point(p: &Pose, a: f64, b: f64) -> [f64; 2] {
+    let (s, c) = p.theta.sin_cos();
+    [p.x + a * c - b * s, p.y + a * s + b * c]
+}
+
+fn compare_row(rep: &mut CheckReport, ctx: &Ctx<'_>, car: &Cart, row: &PlanSample) {
+    let v = ctx.vehicle;
     let (tp, rp) = car.poses(v);
     let dp = (tp.x - row.tractor.x)
         .hypot(tp.y - row.tractor.y)
         .max((rp.x - row.trailer.x).hypot(rp.y - row.trailer.y));
     let dh = angle_diff(tp.theta, row.tractor.theta).max(angle_diff(rp.theta, row.trailer.theta));
-    rep.max_position_error = rep.max_position_error.max(dp);
-    rep.max_heading_error = rep.max_heading_error.max(dh);
-    if dp > POSE_TOLERANCE || dh > HEADING_TOLERANCE || !dp.is_finite() || !dh.is_finite() {
-        rep.failures.push(Failure {
-            constraint: "kinematics".into(),
-            body: "vehicle".into(),
-            s: row.s,
-            amount: dp.max(dh),
-        });
+    if dp.is_finite() {
+        rep.max_position_error = rep.max_position_error.max(dp);
+    }
+    if dh.is_finite() {
+        rep.max_heading_error = rep.max_heading_error.max(dh);
+    }
+    if !(dp <= POSE_TOLERANCE && dh <= HEADING_TOLERANCE) {
+        rep.fail_detail(
+            "kinematics",
+            "vehicle",
+            row.s,
+            if dp.is_nan() || dh.is_nan() {
+                f64::NAN
+            } else {
+                dp.max(dh)
+            },
+            format!(
+                "row poses differ from the re-integrated kappa column by {dp:.3e} m, {dh:.3e} rad"
+            ),
+        );
+    }
+    // The trailer pose of the row must be the hitch geometry applied to its tractor pose.
+    let own = Cart {
+        x: row.tractor.x,
+        y: row.tractor.y,
+        th1: row.tractor.theta,
+        th2: row.trailer.theta,
+    };
+    let (_, rp_own) = own.poses(v);
+    let d = (rp_own.x - row.trailer.x).hypot(rp_own.y - row.trailer.y);
+    if !(d <= POSE_TOLERANCE) {
+        rep.fail_detail(
+            "kinematics",
+            "trailer",
+            row.s,
+            d,
+            format!("trailer_x/trailer_y are {d:.3e} m from the hitch geometry of the row"),
+        );
+    }
+    // Road-aligned columns against the row's own poses.
+    let fr = ctx.road.frame(row.s);
+    let (t, n) = (fr.tangent(), fr.normal());
+    let (dx, dy) = (row.tractor.x - fr.x, row.tractor.y - fr.y);
+    let along = dx * t[0] + dy * t[1];
+    let e_y = dx * n[0] + dy * n[1];
+    let beta = wrap_angle(row.tractor.theta - row.trailer.theta);
+    let e_psi = wrap_angle(row.tractor.theta - fr.theta);
+    let mut columns: Vec<(&str, f64, f64)> = vec![
+        ("rear axle off the normal at s", along, 0.0),
+        ("e_y", row.z[0], e_y),
+        ("e_psi", wrap_angle(row.z[1] - e_psi), 0.0),
+        ("beta", wrap_angle(row.z[2] - beta), 0.0),
+    ];
+    match project(
+        ctx.road,
+        [row.trailer.x, row.trailer.y],
+        row.s + v.hitch_offset - v.trailer_length,
+    ) {
+        Some((_, te)) => columns.push(("trailer_e_y", row.trailer_e_y, te)),
+        None => columns.push((
+            "trailer_e_y (trailer axle off the road's frame)",
+            f64::NAN,
+            0.0,
+        )),
+    }
+    for (name, have, want) in columns {
+        let d = (have - want).abs();
+        if !(d <= POSE_TOLERANCE) {
+            rep.fail_detail(
+                "kinematics",
+                "vehicle",
+                row.s,
+                d,
+                format!("{name}: column {have} vs {want} from the poses"),
+            );
+        }
     }
 }
 
 fn angle_diff(a: f64, b: f64) -> f64 {
-    crate::road::wrap_angle(a - b).abs()
+    wrap_angle(a - b).abs()
 }
 
-/// How deep a rectangle and a polygon overlap: the smallest translation distance estimated
-/// as the largest depth of a vertex of either inside the other.
-fn penetration(rect: &[[f64; 2]; 4], poly: &[[f64; 2]]) -> f64 {
-    let depth_in = |p: [f64; 2], shape: &[[f64; 2]]| -> f64 {
-        let pt = geo::Point::new(p[0], p[1]);
-        let pg = Polygon::new(
-            LineString::from(shape.iter().map(|q| (q[0], q[1])).collect::<Vec<_>>()),
-            vec![],
-        );
-        if !pg.intersects(&pt) {
+fn bbox(p: &[[f64; 2]]) -> [f64; 4] {
+    p.iter().fold(
+        [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ],
+        |b, q| {
+            [
+                b[0].min(q[0]),
+                b[1].min(q[1]),
+                b[2].max(q[0]),
+                b[3].max(q[1]),
+            ]
+        },
+    )
+}
+
+fn box_distance(a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    let dx = (b[0] - a[2]).max(a[0] - b[2]).max(0.0);
+    let dy = (b[1] - a[3]).max(a[1] - b[3]).max(0.0);
+    dx.hypot(dy)
+}
+
+fn is_convex(p: &[[f64; 2]]) -> bool {
+    let n = p.len();
+    let mut sign = 0.0;
+    for k in 0..n {
+        let a = p[k];
+        let b = p[(k + 1) % n];
+        let c = p[(k + 2) % n];
+        let cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+        if cross.abs() < 1e-12 {
+            continue;
+        }
+        if sign == 0.0 {
+            sign = cross.signum();
+        } else if cross.signum() != sign {
+            return false;
+        }
+    }
+    true
+}
+
+/// Penetration depth of two overlapping convex polygons: the smallest overlap of their
+/// projections over the edge normals of both (separating-axis theorem) — the shortest
+/// translation that separates them.
+fn sat_depth(rect: &[[f64; 2]; 4], poly: &Polygon<f64>) -> f64 {
+    let q: Vec<[f64; 2]> = poly.exterior().points().map(|p| [p.x(), p.y()]).collect();
+    let mut best = f64::INFINITY;
+    for shape in [&rect[..], &q[..]] {
+        let n = shape.len();
+        for k in 0..n {
+            let a = shape[k];
+            let b = shape[(k + 1) % n];
+            let (nx, ny) = (-(b[1] - a[1]), b[0] - a[0]);
+            let len = nx.hypot(ny);
+            if len < 1e-12 {
+                continue;
+            }
+            let (nx, ny) = (nx / len, ny / len);
+            let proj = |pts: &[[f64; 2]]| {
+                pts.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                        let d = p[0] * nx + p[1] * ny;
+                        (lo.min(d), hi.max(d))
+                    })
+            };
+            let (a0, a1) = proj(&rect[..]);
+            let (b0, b1) = proj(&q);
+            best = best.min((a1 - b0).min(b1 - a0));
+        }
+    }
+    best
+}
+
+/// Penetration estimate for a non-convex obstacle: the largest depth of a vertex of either
+/// shape inside the other.
+fn vertex_depth(rect: &[[f64; 2]; 4], poly: &Polygon<f64>) -> f64 {
+    let rp = Polygon::new(
+        LineString::from(rect.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+        vec![],
+    );
+    let depth_in = |p: geo::Point<f64>, shape: &Polygon<f64>| -> f64 {
+        if !shape.intersects(&p) {
             return 0.0;
         }
-        use geo::{Distance, Euclidean};
-        Euclidean.distance(&pt, pg.exterior())
+        Euclidean.distance(&p, shape.exterior())
     };
     let a = rect
         .iter()
-        .map(|p| depth_in(*p, poly))
+        .map(|p| depth_in(geo::Point::new(p[0], p[1]), poly))
         .fold(0.0, f64::max);
     let b = poly
-        .iter()
-        .map(|p| depth_in(*p, rect))
+        .exterior()
+        .points()
+        .map(|p| depth_in(p, &rp))
         .fold(0.0, f64::max);
-    a.max(b).max(1e-9)
+    a.max(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interval_bound_is_tight_for_a_parabola() {
+        // f(u) = (u - 0.5)^2 * k / 2 + c has |f''| = k; its minimum c at u = 0.5.
+        let (k, c, h) = (0.4, -0.01, 1.0);
+        let f = |u: f64| 0.5 * k * (u - 0.5).powi(2) + c;
+        let lb = interval_lower_bound(f(0.0), f(h), h, k);
+        assert!((lb - c).abs() < 1e-12, "{lb}");
+        // Monotone data: the minimum is at an end.
+        assert_eq!(interval_lower_bound(1.0, 2.0, 0.1, 0.01), 1.0);
+    }
+
+    #[test]
+    fn sat_depth_of_a_corner_inside_a_box() {
+        let rect = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]];
+        let poly = Polygon::new(
+            LineString::from(vec![(1.98, 0.5), (5.0, 0.5), (5.0, 3.0), (1.98, 3.0)]),
+            vec![],
+        );
+        assert!((sat_depth(&rect, &poly) - 0.02).abs() < 1e-12);
+    }
 }

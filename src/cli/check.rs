@@ -3,8 +3,9 @@
 use super::ScenarioArgs;
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use std::io::Write as _;
 use std::path::PathBuf;
-use tractrix::output::read_path_csv;
+use tractrix::output::{read_path_csv, PATH_HEADER};
 use tractrix::verify;
 
 #[derive(Args, Clone, Debug)]
@@ -15,6 +16,14 @@ pub struct CheckArgs {
     /// A built-in scenario instead of a file.
     #[arg(long)]
     pub builtin: Option<String>,
+    /// Print the full report (every failure with s, body and amount) as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Prints a line; a closed stdout is not an error worth a panic.
+fn say(line: &str) {
+    let _ = writeln!(std::io::stdout(), "{line}");
 }
 
 pub fn run(args: &CheckArgs) -> Result<i32> {
@@ -36,21 +45,56 @@ pub fn run(args: &CheckArgs) -> Result<i32> {
     let problem = scenario.problem()?;
     let text = std::fs::read_to_string(&plan_path)
         .with_context(|| format!("cannot read {}", plan_path.display()))?;
-    let plan = read_path_csv(&text, &plan_path.display().to_string())?;
-    let rep = verify::check(&problem.road, &problem.vehicle, &problem.obstacles, &plan);
-    println!(
-        "{name}: {} rows; re-integration error {:.2e} m, {:.2e} rad",
-        plan.samples.len(),
-        rep.max_position_error,
-        rep.max_heading_error
-    );
-    if rep.ok {
-        println!("OK: kinematics, road edges, obstacles, curvature and rate limits all hold");
-        Ok(0)
-    } else {
-        for line in rep.summary() {
-            println!("FAIL: {line}");
+    let origin = plan_path.display().to_string();
+    let plan = read_path_csv(&text, &origin)?;
+    // A non-finite number is unreadable, not a failed constraint: name where it is.
+    let columns: Vec<&str> = PATH_HEADER.split(',').collect();
+    for (i, p) in plan.samples.iter().enumerate() {
+        let values = [
+            p.s,
+            p.tractor.x,
+            p.tractor.y,
+            p.tractor.theta,
+            p.kappa,
+            p.z[0],
+            p.z[1],
+            p.z[2],
+            p.trailer.x,
+            p.trailer.y,
+            p.trailer.theta,
+            p.trailer_e_y,
+        ];
+        if let Some(c) = values.iter().position(|x| !x.is_finite()) {
+            // Line numbers as in the file (header on line 1; blank lines aside).
+            bail!(
+                "{origin}: line {} (s = {}), column {}: {} is not a finite number",
+                i + 2,
+                p.s,
+                columns[c],
+                values[c]
+            );
         }
-        Ok(1)
     }
+    let rep = verify::check_problem(&problem, &plan);
+    if args.json {
+        let text = serde_json::to_string_pretty(&rep).context("cannot serialise the report")?;
+        say(&text);
+    } else {
+        say(&format!(
+            "{name}: {} rows, {} poses tested; re-integration error {:.2e} m, {:.2e} rad; min clearance {:.3} m",
+            plan.samples.len(),
+            rep.instants,
+            rep.max_position_error,
+            rep.max_heading_error,
+            rep.min_clearance
+        ));
+        if rep.ok {
+            say("OK: kinematics, road edges, obstacles, curvature and rate limits all hold");
+        } else {
+            for line in rep.summary() {
+                say(&format!("FAIL: {line}"));
+            }
+        }
+    }
+    Ok(if rep.ok { 0 } else { 1 })
 }

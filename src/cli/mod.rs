@@ -70,6 +70,10 @@ pub struct PlanArgs {
     /// Print only errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// When no plan satisfies every constraint, write the least-violation plan anyway, as
+    /// DIR/violating_path.csv (the status stays non-optimal and the exit code non-zero).
+    #[arg(long)]
+    pub allow_violation: bool,
 }
 
 impl ScenarioArgs {
@@ -94,7 +98,10 @@ impl ScenarioArgs {
                 })?;
                 (b.clone(), sc)
             }
-            (None, None) => ("paper-uturn".to_string(), builtin("paper-uturn").expect("built in")),
+            (None, None) => (
+                "paper-uturn".to_string(),
+                builtin("paper-uturn").expect("built in"),
+            ),
         };
         if let Some(o) = &self.objective {
             if Objective::parse(o).is_none() {
@@ -134,6 +141,7 @@ pub fn main() -> i32 {
         },
         out: PathBuf::from("out"),
         quiet: false,
+        allow_violation: false,
     }));
     let result = match command {
         Command::Plan(a) => plan::run(&a),
@@ -152,7 +160,11 @@ pub fn main() -> i32 {
 fn format_error(e: &anyhow::Error) -> String {
     let mut s = e.to_string();
     for cause in e.chain().skip(1) {
-        s.push_str(&format!(": {cause}"));
+        // Some errors already quote their cause (the library's I/O errors do).
+        let c = cause.to_string();
+        if !s.contains(&c) {
+            s.push_str(&format!(": {c}"));
+        }
     }
     s
 }

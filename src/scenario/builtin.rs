@@ -4,7 +4,7 @@ use super::{InitialSpec, ObstacleSpec, PlannerSpec, RoadSpec, Scenario, SegmentF
 use std::f64::consts::PI;
 
 /// Names and one-line descriptions of the built-in scenarios.
-pub const BUILTINS: [(&str, &str); 3] = [
+pub const BUILTINS: [(&str, &str); 6] = [
     (
         "paper-uturn",
         "scania-24m, 180-degree U-turn at curvature 0.065 between two 42.934 m lines (134.2 m), widths 10/10, ds 0.1, j3 K=0.45",
@@ -16,6 +16,18 @@ pub const BUILTINS: [(&str, &str); 3] = [
     (
         "paper-obstacles",
         "scania-24m, the U-turn with two box obstacles (inside early, outside late), narrower road, ds 0.2, j3 K=0.45",
+    ),
+    (
+        "blocked-road",
+        "INFEASIBLE: scania-24m, 30 m straight road 7 m wide, a box across the whole road at s = 15 .. 17 m, ds 0.5",
+    ),
+    (
+        "narrow-curve",
+        "INFEASIBLE: cebon-17m, 60-degree curve of radius 20 m on a 3.6 m wide road (narrower than the swept width), ds 0.5",
+    ),
+    (
+        "tight-curve",
+        "INFEASIBLE: cebon-17m, 90-degree curve of radius 5 m (curvature 0.2 > max_curvature 0.1), road 6 m wide, ds 0.5",
     ),
 ];
 
@@ -153,6 +165,73 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                     },
                 ],
                 planner: planner("j3", 0.45, 0.2),
+            })
+        }
+        "blocked-road" => Some(Scenario {
+            name: Some("blocked-road".into()),
+            vehicle: preset("scania-24m"),
+            road: RoadSpec {
+                start: [0.0, 0.0],
+                heading: 0.0,
+                left_width: 3.5,
+                right_width: 3.5,
+                segments: vec![SegmentFile::Line { length: 30.0 }],
+            },
+            // Wider than the road on both sides: no gap at all.
+            obstacles: vec![ObstacleSpec {
+                polygon: vec![[15.0, -4.0], [17.0, -4.0], [17.0, 4.0], [15.0, 4.0]],
+                pass: None,
+            }],
+            planner: planner("j3", 0.45, 0.5),
+        }),
+        "narrow-curve" => {
+            // Steady-state swept width of cebon-17m at radius 20 m is about 5.4 m; the road
+            // is 3.6 m wide (wide enough on the straights).
+            let k = 0.05;
+            Some(Scenario {
+                name: Some("narrow-curve".into()),
+                vehicle: preset("cebon-17m"),
+                road: RoadSpec {
+                    start: [0.0, 0.0],
+                    heading: 0.0,
+                    left_width: 1.8,
+                    right_width: 1.8,
+                    segments: vec![
+                        SegmentFile::Line { length: 5.0 },
+                        SegmentFile::Arc {
+                            length: PI / 3.0 / k,
+                            curvature: k,
+                        },
+                        SegmentFile::Line { length: 5.0 },
+                    ],
+                },
+                obstacles: vec![],
+                planner: planner("j3", 0.45, 0.5),
+            })
+        }
+        "tight-curve" => {
+            // The tightest turn of the tractor has radius 10 m; the outer edge of this curve
+            // is at radius 8 m.
+            let k = 0.2;
+            Some(Scenario {
+                name: Some("tight-curve".into()),
+                vehicle: preset("cebon-17m"),
+                road: RoadSpec {
+                    start: [0.0, 0.0],
+                    heading: 0.0,
+                    left_width: 3.0,
+                    right_width: 3.0,
+                    segments: vec![
+                        SegmentFile::Line { length: 5.0 },
+                        SegmentFile::Arc {
+                            length: 0.5 * PI / k,
+                            curvature: k,
+                        },
+                        SegmentFile::Line { length: 5.0 },
+                    ],
+                },
+                obstacles: vec![],
+                planner: planner("j3", 0.45, 0.5),
             })
         }
         _ => None,

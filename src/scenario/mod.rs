@@ -5,6 +5,7 @@
 //! offending value; TOML syntax and type errors carry the parser's line and column.
 
 mod builtin;
+pub mod random;
 
 pub use builtin::{builtin, builtin_names, BUILTINS};
 
@@ -471,6 +472,18 @@ impl Scenario {
                 format!("must lie in [0, 1] m, got {margin}"),
             ));
         }
+        // A road narrower than the vehicle (plus the margin on both sides) has no plan at
+        // all; say so before planning.
+        let total = self.road.left_width + self.road.right_width;
+        if total < vehicle.width + 2.0 * margin {
+            return Err(Error::invalid(
+                "road.left_width + road.right_width",
+                format!(
+                    "{} + {} = {total} m is narrower than vehicle.width {} m plus twice the margin {margin} m",
+                    self.road.left_width, self.road.right_width, vehicle.width
+                ),
+            ));
+        }
         let mut obstacles = Vec::with_capacity(self.obstacles.len());
         for (j, ob) in self.obstacles.iter().enumerate() {
             obstacles.push(validate_obstacle(j, ob, &road)?);
@@ -519,8 +532,10 @@ fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacl
         geo::LineString::from(ob.polygon.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
         vec![],
     );
-    use geo::Area;
-    if poly.unsigned_area() < 1e-6 {
+    // Degenerate means no extent at all (collinear or repeated vertices): the convex hull
+    // has no area. The polygon's own area is no test, a symmetric bow-tie has none either.
+    use geo::{Area, ConvexHull};
+    if poly.convex_hull().unsigned_area() < 1e-6 {
         return Err(Error::invalid(
             field,
             "is degenerate (zero area: collinear or repeated vertices)",
@@ -533,16 +548,56 @@ fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacl
             format!("is not a simple polygon (self-intersecting or repeated points): {why}"),
         ));
     }
-    // Some part of the obstacle must lie on the road, or it constrains nothing.
-    let on_road = ob.polygon.iter().any(|p| {
+    if poly.unsigned_area() < 1e-6 {
+        return Err(Error::invalid(field, "has zero area"));
+    }
+    // Some part of the obstacle must lie on the road, or it constrains nothing: a vertex, a
+    // point of an edge (an obstacle wider than the road has no vertex on it), or a point of
+    // the reference line inside the polygon.
+    let on_road_point = |p: [f64; 2]| {
         road.line
-            .project_global(*p)
+            .project_global(p)
             .is_some_and(|pr| pr.e <= road.left_width(pr.s) && pr.e >= -road.right_width(pr.s))
-    });
+    };
+    let mut on_road = ob.polygon.iter().any(|p| on_road_point(*p));
+    if !on_road {
+        let n = ob.polygon.len();
+        'edges: for k in 0..n {
+            let (a, b) = (ob.polygon[k], ob.polygon[(k + 1) % n]);
+            let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+            if !len.is_finite() {
+                continue;
+            }
+            // Bounded work per edge: each point costs a global projection.
+            let m = ((len / 0.5).ceil() as usize).clamp(1, 64);
+            for t in 1..m {
+                let u = t as f64 / m as f64;
+                if on_road_point([a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]) {
+                    on_road = true;
+                    break 'edges;
+                }
+            }
+        }
+    }
+    if !on_road {
+        // Only reference-line points inside the polygon's bounding box need the exact test.
+        use geo::{BoundingRect, Contains};
+        if let Some(bb) = poly.bounding_rect() {
+            let m = ((road.length() / 0.5).ceil() as usize).clamp(1, 1_000_000);
+            on_road = (0..=m).any(|j| {
+                let f = road.frame(road.length() * j as f64 / m as f64);
+                f.x >= bb.min().x
+                    && f.x <= bb.max().x
+                    && f.y >= bb.min().y
+                    && f.y <= bb.max().y
+                    && poly.contains(&geo::Point::new(f.x, f.y))
+            });
+        }
+    }
     if !on_road {
         return Err(Error::invalid(
             field,
-            "lies entirely outside the road (no vertex between the road edges)",
+            "lies entirely outside the road (no part of it between the road edges)",
         ));
     }
     let pass = match ob.pass.as_deref() {

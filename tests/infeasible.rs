@@ -1,0 +1,188 @@
+//! The three built-in infeasible scenarios end `infeasible`, and the diagnosis names the
+//! constraint and where it fails; `--allow-violation` writes the least-violation plan under a
+//! name of its own and the exit code stays non-zero.
+
+use std::f64::consts::PI;
+use std::path::Path;
+use std::process::Command;
+use tractrix::pipeline::{self, Diagnosis, Outcome};
+use tractrix::scenario::builtin;
+use tractrix::sqp::Settings;
+
+const BIN: &str = env!("CARGO_BIN_EXE_tractrix");
+
+fn plan(name: &str) -> Outcome {
+    let sc = builtin(name).expect("built in");
+    let pb = sc.problem().expect("valid");
+    pipeline::run(&pb, &Settings::default())
+}
+
+fn overlaps(d: &Diagnosis, a: f64, b: f64) -> bool {
+    d.s_end >= a && d.s_start <= b
+}
+
+fn show(o: &Outcome) -> String {
+    o.diagnosis
+        .iter()
+        .map(|d| {
+            format!(
+                "{} ({}) {:.2}..{:.2} by {:.4}",
+                d.constraint, d.body, d.s_start, d.s_end, d.violation
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+#[test]
+fn blocked_road_names_the_obstacle() {
+    let o = plan("blocked-road");
+    assert_eq!(o.status, "infeasible", "{}", show(&o));
+    assert!(!o.verified);
+    // The box covers s = 15 .. 17 and the whole 7 m road; the vehicle is 2.54 m wide.
+    let hit: Vec<_> = o
+        .diagnosis
+        .iter()
+        .filter(|d| d.constraint == "obstacle:0" && overlaps(d, 15.0, 17.0))
+        .collect();
+    assert!(!hit.is_empty(), "{}", show(&o));
+    assert!(
+        hit.iter()
+            .all(|d| d.s_start >= 15.0 - 14.0 && d.s_end <= 17.0 + 20.0),
+        "{}",
+        show(&o)
+    );
+    assert!(hit.iter().any(|d| d.violation > 1.0), "{}", show(&o));
+    assert!(!o.diagnosis.iter().any(|d| d.constraint == "curvature"));
+}
+
+#[test]
+fn narrow_curve_names_the_road_edges_on_the_curve() {
+    let o = plan("narrow-curve");
+    assert_eq!(o.status, "infeasible", "{}", show(&o));
+    assert!(!o.verified);
+    // The arc runs from s = 5 for 60 degrees at radius 20 m.
+    let (a, b) = (5.0, 5.0 + PI / 3.0 * 20.0);
+    let edges: Vec<_> = o
+        .diagnosis
+        .iter()
+        .filter(|d| {
+            (d.constraint == "road_left" || d.constraint == "road_right") && overlaps(d, a, b)
+        })
+        .collect();
+    assert!(!edges.is_empty(), "{}", show(&o));
+    // On a left curve the trailer cuts in over the left (inner) edge.
+    assert!(
+        edges
+            .iter()
+            .any(|d| d.constraint == "road_left" && d.body == "trailer"),
+        "{}",
+        show(&o)
+    );
+    // The curve is within max_curvature: the limit is not to blame.
+    assert!(
+        !o.diagnosis
+            .iter()
+            .any(|d| d.constraint.starts_with("curvature")),
+        "{}",
+        show(&o)
+    );
+}
+
+#[test]
+fn tight_curve_names_the_curvature_limit() {
+    let o = plan("tight-curve");
+    assert_eq!(o.status, "infeasible", "{}", show(&o));
+    assert!(!o.verified);
+    // Arc: s = 5 .. 5 + (pi/2) / 0.2, curvature 0.2 against max_curvature 0.1.
+    let (a, b) = (5.0, 5.0 + 0.5 * PI / 0.2);
+    let curv: Vec<_> = o
+        .diagnosis
+        .iter()
+        .filter(|d| d.constraint == "curvature")
+        .collect();
+    assert_eq!(curv.len(), 1, "{}", show(&o));
+    let c = curv[0];
+    assert!(
+        (c.s_start - a).abs() < 0.2 && (c.s_end - b).abs() < 0.2,
+        "{}",
+        show(&o)
+    );
+    // Some relaxation is needed, and never more than following the road's own 0.2.
+    assert!(
+        c.violation > 0.0 && c.violation <= 0.2 - 0.1 + 1e-9,
+        "{}",
+        show(&o)
+    );
+    // The symptom: the tractor leaves the outer (right) edge on the curve.
+    assert!(
+        o.diagnosis
+            .iter()
+            .any(|d| d.constraint == "road_right" && d.body == "tractor" && overlaps(d, a, b)),
+        "{}",
+        show(&o)
+    );
+}
+
+fn cli(args: &[&str]) -> (i32, String) {
+    let out = Command::new(BIN).args(args).output().expect("run tractrix");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+    )
+}
+
+#[test]
+fn allow_violation_writes_a_marked_plan_and_fails() {
+    let base = Path::new(env!("CARGO_TARGET_TMPDIR")).join("infeasible");
+    let strict = base.join("strict");
+    let loose = base.join("loose");
+    for d in [&strict, &loose] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+    // Without the flag: a report and no plan.
+    let (code, out) = cli(&[
+        "plan",
+        "--builtin",
+        "narrow-curve",
+        "--out",
+        strict.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{out}");
+    assert!(!strict.join("path.csv").exists() && !strict.join("violating_path.csv").exists());
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(strict.join("report.json")).expect("report"))
+            .expect("json");
+    assert_eq!(report["status"], "infeasible");
+    assert_eq!(report["verified"], false);
+    assert_eq!(report["violating"], true);
+    assert!(report["plan_file"].is_null());
+    assert!(!report["diagnosis"]
+        .as_array()
+        .expect("diagnosis")
+        .is_empty());
+
+    // With it: the least-violation plan, under its own name, still a failure.
+    let (code, out) = cli(&[
+        "plan",
+        "--builtin",
+        "narrow-curve",
+        "--out",
+        loose.to_str().unwrap(),
+        "--allow-violation",
+    ]);
+    assert_eq!(code, 2, "{out}");
+    assert!(out.contains("VIOLATES"), "{out}");
+    assert!(!loose.join("path.csv").exists());
+    let plan = loose.join("violating_path.csv");
+    assert!(plan.exists());
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(loose.join("report.json")).expect("report"))
+            .expect("json");
+    assert_eq!(report["status"], "infeasible");
+    assert_eq!(report["plan_file"], "violating_path.csv");
+    // The independent check rejects it too.
+    let (code, out) = cli(&["check", "--builtin", "narrow-curve", plan.to_str().unwrap()]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("FAIL: road_"), "{out}");
+}
