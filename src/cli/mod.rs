@@ -87,6 +87,10 @@ pub struct PlanArgs {
     /// Print only errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// When no plan satisfies every constraint, write the least-violation plan anyway, as
+    /// DIR/violating_path.csv (the status stays non-optimal and the exit code non-zero).
+    #[arg(long)]
+    pub allow_violation: bool,
 }
 
 impl ScenarioArgs {
@@ -167,6 +171,7 @@ pub fn main() -> i32 {
         },
         out: PathBuf::from("out"),
         quiet: false,
+        allow_violation: false,
     }));
     let result = match command {
         Command::Plan(a) => plan::run(&a),
@@ -189,7 +194,11 @@ pub fn main() -> i32 {
 fn format_error(e: &anyhow::Error) -> String {
     let mut s = e.to_string();
     for cause in e.chain().skip(1) {
-        s.push_str(&format!(": {cause}"));
+        // Some errors already quote their cause (the library's I/O errors do).
+        let c = cause.to_string();
+        if !s.contains(&c) {
+            s.push_str(&format!(": {c}"));
+        }
     }
     s
 }
