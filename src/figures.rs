@@ -51,9 +51,7 @@ pub fn draw_road(map: &mut MapFigure, problem: &Problem, s_a: f64, s_b: f64, st:
     for (j, ob) in problem.obstacles.iter().enumerate() {
         let pts: Vec<(f64, f64)> = ob.polygon.iter().map(|p| (p[0], p[1])).collect();
         map.polygon(&pts, st.obstacle.clone());
-        let (cx, cy) = pts
-            .iter()
-            .fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+        let (cx, cy) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
         let n = pts.len() as f64;
         map.text(
             (cx / n, cy / n),
@@ -140,7 +138,11 @@ pub fn plan_figure(title: &str, problem: &Problem, o: &Outcome) -> MapFigure {
         problem.ds,
         problem.n,
         o.status,
-        if o.verified { "verified" } else { "NOT verified" },
+        if o.verified {
+            "verified"
+        } else {
+            "NOT verified"
+        },
         o.solution.iterations,
         o.solution.solve_time_s
     ));
@@ -149,8 +151,8 @@ pub fn plan_figure(title: &str, problem: &Problem, o: &Outcome) -> MapFigure {
         m.max_left, m.max_right, m.area_left_minus_right, m.min_clearance
     ));
     let s_a = (problem.s0 - v.overall_length() - 2.0).min(0.0);
-    let s_b = (problem.s(problem.n) + v.wheelbase + v.front_overhang + 2.0)
-        .max(problem.road.length());
+    let s_b =
+        (problem.s(problem.n) + v.wheelbase + v.front_overhang + 2.0).max(problem.road.length());
     draw_road(&mut map, problem, s_a, s_b, &st);
     let trailer_env = Style::area(TRAILER, 0.35).with_stroke(TRAILER, 1.2);
     let tractor_env = Style::area(TRACTOR, 0.25).with_stroke(TRACTOR, 1.2);
@@ -195,7 +197,10 @@ pub fn plan_figure(title: &str, problem: &Problem, o: &Outcome) -> MapFigure {
         .legend_patch("Trailer swept envelope", trailer_env)
         .legend_line("Tractor rear-axle path", tractor_line)
         .legend_line("Trailer axle path", trailer_line)
-        .legend_patch(&format!("Vehicle every {:.0} m", every as f64 * problem.ds), outline);
+        .legend_patch(
+            &format!("Vehicle every {:.0} m", every as f64 * problem.ds),
+            outline,
+        );
     if !problem.obstacles.is_empty() {
         map.legend_patch("Obstacle", st.obstacle);
     }
@@ -208,12 +213,7 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
     let s: Vec<f64> = o.plan.samples.iter().map(|p| p.s).collect();
     let ey: Vec<f64> = o.plan.samples.iter().map(|p| p.z[0]).collect();
     let te: Vec<f64> = o.plan.samples.iter().map(|p| p.trailer_e_y).collect();
-    let beta: Vec<f64> = o
-        .plan
-        .samples
-        .iter()
-        .map(|p| p.z[2].to_degrees())
-        .collect();
+    let beta: Vec<f64> = o.plan.samples.iter().map(|p| p.z[2].to_degrees()).collect();
     let n = o.plan.n();
     let sk: Vec<f64> = s[..n].to_vec();
     let kappa: Vec<f64> = o.plan.samples[..n].iter().map(|p| p.kappa).collect();
@@ -237,7 +237,11 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
             problem.objective.name(),
             problem.objective.alias(),
             o.status,
-            if o.verified { ", verified" } else { ", NOT verified" }
+            if o.verified {
+                ", verified"
+            } else {
+                ", NOT verified"
+            }
         ))
         .set_x_label("arc length along the reference line s [m]");
     // Shade the curves of the reference line.
@@ -256,21 +260,54 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
     chart
         .add_panel("tractor e_y [m]")
         .add_series("e_y (rear axle)", &s, &ey, Style::line(TRACTOR, 1.8))
-        .add_ref_line(lw, "left edge", Style::line(palette::DARK_GREY, 1.0).dashed())
-        .add_ref_line(-rw, "right edge", Style::line(palette::DARK_GREY, 1.0).dashed());
+        .add_ref_line(
+            lw,
+            "left edge",
+            Style::line(palette::DARK_GREY, 1.0).dashed(),
+        )
+        .add_ref_line(
+            -rw,
+            "right edge",
+            Style::line(palette::DARK_GREY, 1.0).dashed(),
+        );
     chart
         .add_panel("trailer e_y [m]")
         .add_series("trailer axle offset", &s, &te, Style::line(TRAILER, 1.8))
-        .add_ref_line(lw, "left edge", Style::line(palette::DARK_GREY, 1.0).dashed())
-        .add_ref_line(-rw, "right edge", Style::line(palette::DARK_GREY, 1.0).dashed());
-    chart
-        .add_panel("joint angle β [deg]")
-        .add_series("β = θ1 − θ2", &s, &beta, Style::line(palette::BLUISH_GREEN, 1.8));
+        .add_ref_line(
+            lw,
+            "left edge",
+            Style::line(palette::DARK_GREY, 1.0).dashed(),
+        )
+        .add_ref_line(
+            -rw,
+            "right edge",
+            Style::line(palette::DARK_GREY, 1.0).dashed(),
+        );
+    chart.add_panel("joint angle β [deg]").add_series(
+        "β = θ1 − θ2",
+        &s,
+        &beta,
+        Style::line(palette::BLUISH_GREEN, 1.8),
+    );
     chart
         .add_panel("curvature κ [1/m]")
-        .add_series("tractor κ", &sk, &kappa, Style::line(palette::REDDISH_PURPLE, 1.8))
-        .add_series("road κ_g", &sk, &kg, Style::line(palette::GREY, 1.2).dotted())
-        .add_limits(v.max_curvature, &format!("κ_max = {}", v.max_curvature), limit.clone());
+        .add_series(
+            "tractor κ",
+            &sk,
+            &kappa,
+            Style::line(palette::REDDISH_PURPLE, 1.8),
+        )
+        .add_series(
+            "road κ_g",
+            &sk,
+            &kg,
+            Style::line(palette::GREY, 1.2).dotted(),
+        )
+        .add_limits(
+            v.max_curvature,
+            &format!("κ_max = {}", v.max_curvature),
+            limit.clone(),
+        );
     chart
         .add_panel("curvature rate dκ/ds [1/m²]")
         .add_series("dκ/ds", &sk, &rate, Style::line(palette::BLUE, 1.4))

@@ -20,13 +20,13 @@ pub mod road;
 pub mod vehicle;
 
 pub use error::{Error, Result};
+pub mod figures;
 pub mod metrics;
 pub mod ocp;
+pub mod output;
+pub mod pipeline;
 pub mod plan;
 pub mod qp;
 pub mod scenario;
 pub mod sqp;
 pub mod verify;
-pub mod output;
-pub mod pipeline;
-pub mod figures;

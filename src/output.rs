@@ -1,10 +1,10 @@
 //! The plan outputs of DESIGN: `path.csv` (write and read back) and `report.json`.
 
 use crate::error::{Error, Result};
-use crate::pipeline::{Diagnosis, Outcome};
-use crate::plan::{Plan, PlanSample};
 use crate::metrics::BodyMetrics;
 use crate::ocp::Problem;
+use crate::pipeline::{Diagnosis, Outcome};
+use crate::plan::{Plan, PlanSample};
 use crate::sqp::IterationLog;
 use crate::vehicle::Pose;
 use serde::Serialize;
@@ -233,7 +233,10 @@ impl Report {
             area_right_ground: m.area_right_ground,
             min_clearance: m.min_clearance,
             min_clearance_road: m.min_clearance_road,
-            min_clearance_obstacle: m.min_clearance_obstacle.is_finite().then_some(m.min_clearance_obstacle),
+            min_clearance_obstacle: m
+                .min_clearance_obstacle
+                .is_finite()
+                .then_some(m.min_clearance_obstacle),
             max_swept_width: m.max_swept_width,
             n_samples: o.plan.samples.len(),
             ds: problem.ds,

@@ -106,10 +106,12 @@ fn diagnose(problem: &Problem, solution: &Solution, check: &CheckReport) -> Vec<
     let mut out: Vec<Diagnosis> = Vec::new();
     let np = evaluator.n_points();
     let mut push = |constraint: String, body: &str, s: f64, amount: f64| {
-        if let Some(d) = out
-            .iter_mut()
-            .find(|d| d.constraint == constraint && d.body == body && s - d.s_end <= 1.0 && s >= d.s_start - 1.0)
-        {
+        if let Some(d) = out.iter_mut().find(|d| {
+            d.constraint == constraint
+                && d.body == body
+                && s - d.s_end <= 1.0
+                && s >= d.s_start - 1.0
+        }) {
             d.s_start = d.s_start.min(s);
             d.s_end = d.s_end.max(s);
             d.violation = d.violation.max(amount);

@@ -263,7 +263,12 @@ pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan
         }
         car = car.drive(vehicle, k, l, 200);
         compare_row(&mut rep, vehicle, &car, &samples[i + 1]);
-        check_bodies(&mut rep, samples[i + 1].s, samples[i + 1].tractor, samples[i + 1].trailer);
+        check_bodies(
+            &mut rep,
+            samples[i + 1].s,
+            samples[i + 1].tractor,
+            samples[i + 1].trailer,
+        );
     }
     rep.failures.sort_by(|a, b| a.s.total_cmp(&b.s));
     rep.ok = rep.failures.is_empty();
@@ -307,13 +312,7 @@ fn penetration(rect: &[[f64; 2]; 4], poly: &[[f64; 2]]) -> f64 {
         use geo::{Distance, Euclidean};
         Euclidean.distance(&pt, pg.exterior())
     };
-    let a = rect
-        .iter()
-        .map(|p| depth_in(*p, poly))
-        .fold(0.0, f64::max);
-    let b = poly
-        .iter()
-        .map(|p| depth_in(*p, rect))
-        .fold(0.0, f64::max);
+    let a = rect.iter().map(|p| depth_in(*p, poly)).fold(0.0, f64::max);
+    let b = poly.iter().map(|p| depth_in(*p, rect)).fold(0.0, f64::max);
     a.max(b).max(1e-9)
 }

@@ -27,9 +27,7 @@ pub fn run(args: &CheckArgs) -> Result<i32> {
     let sargs = ScenarioArgs {
         scenario: scenario_file,
         builtin: args.builtin.clone(),
-        objective: None,
-        k: None,
-        ds: None,
+        ..Default::default()
     };
     let (name, scenario) = sargs.load()?;
     let plan_path = plan_file;

@@ -3,12 +3,13 @@
 mod check;
 mod plan;
 mod scenarios;
+mod xodr;
 
 use anyhow::{anyhow, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use tractrix::ocp::Objective;
-use tractrix::scenario::{builtin, builtin_names, Scenario};
+use tractrix::scenario::{builtin, builtin_names, PlannerSpec, RoadSpec, Scenario, VehicleSpec};
 
 /// Exit code for a plan that is not a verified optimum (infeasible, iteration limit, ...).
 pub const EXIT_NOT_OPTIMAL: i32 = 2;
@@ -39,16 +40,39 @@ enum Command {
         #[command(subcommand)]
         action: scenarios::Action,
     },
+    /// Inspect OpenDRIVE (.xodr) files: `info`, `svg`, `route`.
+    Xodr {
+        #[command(subcommand)]
+        action: xodr::Action,
+    },
 }
 
 /// Where a scenario comes from, with command-line overrides.
-#[derive(Args, Clone, Debug)]
+#[derive(Args, Clone, Debug, Default)]
 pub struct ScenarioArgs {
     /// Scenario TOML file.
     pub scenario: Option<PathBuf>,
     /// A built-in scenario instead of a file (see `tractrix scenarios list`).
     #[arg(long, conflicts_with = "scenario")]
     pub builtin: Option<String>,
+    /// Plan on a route through an OpenDRIVE file instead of a scenario (needs --route).
+    #[arg(long, conflicts_with_all = ["scenario", "builtin"], requires = "route")]
+    pub xodr: Option<PathBuf>,
+    /// OpenDRIVE route: ROAD:LANE to follow, or ROAD:LANE,ROAD,... / ROAD:LANE,ROAD:LANE,...
+    #[arg(long)]
+    pub route: Option<String>,
+    /// Drivable area around an OpenDRIVE route: lane, carriageway or road.
+    #[arg(long)]
+    pub edges: Option<String>,
+    /// Road s on the route's first road where it starts, m.
+    #[arg(long)]
+    pub start_s: Option<f64>,
+    /// Route length, m.
+    #[arg(long)]
+    pub length: Option<f64>,
+    /// Vehicle preset (scania-24m, cebon-17m).
+    #[arg(long)]
+    pub preset: Option<String>,
     /// Objective: a name or alias (j1 .. j5).
     #[arg(long)]
     pub objective: Option<String>,
@@ -94,8 +118,38 @@ impl ScenarioArgs {
                 })?;
                 (b.clone(), sc)
             }
-            (None, None) => ("paper-uturn".to_string(), builtin("paper-uturn").expect("built in")),
+            (None, None) => match &self.xodr {
+                Some(file) => xodr_scenario(file, self.preset.as_deref()),
+                None => (
+                    "paper-uturn".to_string(),
+                    builtin("paper-uturn").expect("built in"),
+                ),
+            },
         };
+        if let Some(p) = &self.preset {
+            sc.vehicle.preset = Some(p.clone());
+        }
+        let route_args = self.route.is_some()
+            || self.edges.is_some()
+            || self.start_s.is_some()
+            || self.length.is_some();
+        if route_args && sc.road.xodr.is_none() {
+            return Err(anyhow!(
+                "--route, --edges, --start-s and --length apply to OpenDRIVE roads only (--xodr FILE, or a scenario with road.xodr)"
+            ));
+        }
+        if let Some(r) = &self.route {
+            sc.road.route = Some(r.split(',').map(|s| s.trim().to_string()).collect());
+        }
+        if let Some(e) = &self.edges {
+            sc.road.edges = Some(e.clone());
+        }
+        if self.start_s.is_some() {
+            sc.road.start_s = self.start_s;
+        }
+        if self.length.is_some() {
+            sc.road.length = self.length;
+        }
         if let Some(o) = &self.objective {
             if Objective::parse(o).is_none() {
                 return Err(anyhow!(
@@ -115,6 +169,35 @@ impl ScenarioArgs {
     }
 }
 
+/// A scenario planning on a route through `file` (the route itself is set by the caller):
+/// the preset's vehicle (default scania-24m) and objective j3 with K 0.45 (scania-24m) or
+/// 0.40 (cebon-17m).
+fn xodr_scenario(file: &std::path::Path, preset: Option<&str>) -> (String, Scenario) {
+    let preset = preset.unwrap_or("scania-24m");
+    let sc = Scenario {
+        name: None,
+        vehicle: VehicleSpec {
+            preset: Some(preset.to_string()),
+            ..Default::default()
+        },
+        road: RoadSpec {
+            xodr: Some(file.display().to_string()),
+            ..Default::default()
+        },
+        obstacles: Vec::new(),
+        planner: PlannerSpec {
+            k: if preset == "cebon-17m" { 0.40 } else { 0.45 },
+            ..Default::default()
+        },
+        base_dir: None,
+    };
+    let name = file
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "xodr".into());
+    (name, sc)
+}
+
 /// Runs the CLI and returns the process exit code.
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
@@ -125,13 +208,7 @@ pub fn main() -> i32 {
         }
     };
     let command = cli.command.unwrap_or(Command::Plan(PlanArgs {
-        scenario: ScenarioArgs {
-            scenario: None,
-            builtin: None,
-            objective: None,
-            k: None,
-            ds: None,
-        },
+        scenario: ScenarioArgs::default(),
         out: PathBuf::from("out"),
         quiet: false,
     }));
@@ -139,6 +216,7 @@ pub fn main() -> i32 {
         Command::Plan(a) => plan::run(&a),
         Command::Check(a) => check::run(&a),
         Command::Scenarios { action } => scenarios::run(&action).map(|_| 0),
+        Command::Xodr { action } => xodr::run(&action).map(|_| 0),
     };
     match result {
         Ok(code) => code,

@@ -10,6 +10,11 @@ use tractrix::sqp::Settings;
 pub fn run(args: &PlanArgs) -> Result<i32> {
     let (name, scenario) = args.scenario.load()?;
     let problem = scenario.problem()?;
+    if scenario.road.xodr.is_some() && !args.quiet {
+        for line in scenario.xodr_road()?.notes() {
+            println!("{line}");
+        }
+    }
     let outcome = pipeline::run(&problem, &Settings::default());
     let report = Report::new(&name, &problem, &outcome);
     let dir = &args.out;
@@ -35,7 +40,11 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         println!(
             "status {}{}, {} SQP iterations, solve time {:.3} s",
             outcome.status,
-            if outcome.verified { ", verified" } else { ", NOT verified" },
+            if outcome.verified {
+                ", verified"
+            } else {
+                ", NOT verified"
+            },
             outcome.solution.iterations,
             outcome.solution.solve_time_s
         );
@@ -50,7 +59,21 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
                 d.constraint, d.body, d.s_start, d.s_end, d.violation
             );
         }
-        println!("wrote {}/{{path.csv, report.json, plan.svg, profiles.svg}}", dir.display());
+        for (side, c) in [("left", "road_left"), ("right", "road_right")] {
+            let need = outcome
+                .diagnosis
+                .iter()
+                .filter(|d| d.constraint == c)
+                .map(|d| d.violation)
+                .fold(0.0, f64::max);
+            if need > 0.0 {
+                println!("  the drivable area would have to be {need:.2} m wider on the {side} (margin included)");
+            }
+        }
+        println!(
+            "wrote {}/{{path.csv, report.json, plan.svg, profiles.svg}}",
+            dir.display()
+        );
     }
     Ok(if outcome.status == "optimal" && outcome.verified {
         0

@@ -5,6 +5,7 @@
 //! `frame(s)`, `project_local`, `left_width(s)` / `right_width(s)` and the list of curvature
 //! joints. OpenDRIVE lanes and s-dependent widths enter through the same type.
 
+pub mod opendrive;
 mod segment;
 mod widths;
 

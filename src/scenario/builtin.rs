@@ -71,12 +71,14 @@ pub fn builtin(name: &str) -> Option<Scenario> {
             road: RoadSpec {
                 start: [0.0, 0.0],
                 heading: 0.0,
-                left_width: 10.0,
-                right_width: 10.0,
+                left_width: Some(10.0),
+                right_width: Some(10.0),
                 segments: uturn_segments(),
+                ..RoadSpec::default()
             },
             obstacles: vec![],
             planner: planner("j3", 0.45, 0.1),
+            base_dir: None,
         }),
         "paper-roundabout" => {
             let k = 0.056;
@@ -88,8 +90,8 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: 10.0,
-                    right_width: 10.0,
+                    left_width: Some(10.0),
+                    right_width: Some(10.0),
                     segments: vec![
                         SegmentFile::Line { length: line },
                         SegmentFile::Arc {
@@ -98,9 +100,11 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                         },
                         SegmentFile::Line { length: line },
                     ],
+                    ..RoadSpec::default()
                 },
                 obstacles: vec![],
                 planner: planner("j3", 0.40, 0.2),
+                base_dir: None,
             })
         }
         "paper-obstacles" => {
@@ -138,9 +142,10 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: 8.0,
-                    right_width: 8.0,
+                    left_width: Some(8.0),
+                    right_width: Some(8.0),
                     segments: uturn_segments(),
+                    ..RoadSpec::default()
                 },
                 obstacles: vec![
                     ObstacleSpec {
@@ -153,6 +158,7 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                     },
                 ],
                 planner: planner("j3", 0.45, 0.2),
+                base_dir: None,
             })
         }
         _ => None,

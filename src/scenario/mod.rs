@@ -5,15 +5,17 @@
 //! offending value; TOML syntax and type errors carry the parser's line and column.
 
 mod builtin;
+mod xodr;
 
 pub use builtin::{builtin, builtin_names, BUILTINS};
+pub use xodr::{parse_edges, parse_route, XodrRoad};
 
 use crate::error::{Error, Result};
 use crate::ocp::{Objective, Obstacle, Problem, Side, DEFAULT_MARGIN};
 use crate::road::{ReferenceLine, Road, SegmentSpec, Widths};
 use crate::vehicle::{Vehicle, PRESETS};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Largest number of samples a plan may have (memory and time stay bounded).
 pub const MAX_SAMPLES: usize = 200_000;
@@ -35,6 +37,11 @@ pub struct Scenario {
     /// Planner options.
     #[serde(default)]
     pub planner: PlannerSpec,
+    /// Directory of the scenario file (set by [`Scenario::from_file`]); relative paths in
+    /// the scenario (`road.xodr`) are resolved against it, else against the working
+    /// directory.
+    #[serde(skip)]
+    pub base_dir: Option<PathBuf>,
 }
 
 /// `[vehicle]`: a preset and optional overrides.
@@ -64,8 +71,9 @@ pub struct VehicleSpec {
     pub max_curvature_rate: Option<f64>,
 }
 
-/// `[road]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `[road]`: either a reference line of `segments` with constant widths, or a route
+/// through an OpenDRIVE file (`xodr`, `route`, ...; see `scenario::xodr`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoadSpec {
     /// Cartesian start of the reference line.
@@ -74,12 +82,30 @@ pub struct RoadSpec {
     /// Start heading, rad.
     #[serde(default)]
     pub heading: f64,
-    /// Reference line to left edge, m.
-    pub left_width: f64,
-    /// Reference line to right edge, m.
-    pub right_width: f64,
-    /// The reference line's pieces.
+    /// Reference line to left edge, m (segment roads).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub left_width: Option<f64>,
+    /// Reference line to right edge, m (segment roads).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub right_width: Option<f64>,
+    /// The reference line's pieces (segment roads).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub segments: Vec<SegmentFile>,
+    /// OpenDRIVE file, relative to the scenario file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub xodr: Option<String>,
+    /// Route through the OpenDRIVE file: `"ROAD:LANE"` strings (see `scenario::xodr`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub route: Option<Vec<String>>,
+    /// Drivable area around the route's lane: `lane`, `carriageway` (default) or `road`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub edges: Option<String>,
+    /// Road s on the route's first road where the route starts, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_s: Option<f64>,
+    /// Length of the route, m (lane-centre arc length; default: as far as it goes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
 }
 
 /// One entry of `road.segments`.
@@ -205,7 +231,9 @@ impl Scenario {
     pub fn from_file(path: &Path) -> Result<Scenario> {
         let text =
             std::fs::read_to_string(path).map_err(|e| Error::io(path.display().to_string(), e))?;
-        Self::from_toml(&text, &path.display().to_string())
+        let mut sc = Self::from_toml(&text, &path.display().to_string())?;
+        sc.base_dir = path.parent().map(Path::to_path_buf);
+        Ok(sc)
     }
 
     /// TOML text of the scenario.
@@ -272,13 +300,24 @@ impl Scenario {
     /// The road, validated.
     pub fn road(&self) -> Result<Road> {
         let r = &self.road;
+        if r.xodr.is_some() {
+            return self.xodr_road().map(|x| x.road);
+        }
+        xodr::check_no_route_fields(r)?;
         finite("road.start[0]", r.start[0])?;
         finite("road.start[1]", r.start[1])?;
         finite("road.heading", r.heading)?;
-        for (field, w) in [
+        let widths = [
             ("road.left_width", r.left_width),
             ("road.right_width", r.right_width),
-        ] {
+        ];
+        for (field, w) in widths {
+            let Some(w) = w else {
+                return Err(Error::invalid(
+                    field,
+                    "missing (a road needs left_width, right_width and segments, or xodr and route)",
+                ));
+            };
             if !w.is_finite() || w <= 0.0 {
                 return Err(Error::invalid(
                     field,
@@ -313,8 +352,9 @@ impl Scenario {
                 }
             }
             // The road-aligned frame is defined only inside the centre of curvature.
+            let (lw, rw) = (r.left_width.unwrap_or(0.0), r.right_width.unwrap_or(0.0));
             for k in [k0, k1] {
-                let inner = if k > 0.0 { r.left_width } else { r.right_width };
+                let inner = if k > 0.0 { lw } else { rw };
                 if k.abs() * inner >= 1.0 {
                     let side = if k > 0.0 { "left_width" } else { "right_width" };
                     return Err(Error::invalid(
@@ -339,8 +379,8 @@ impl Scenario {
         Ok(Road::new(
             line,
             Widths::Constant {
-                left: r.left_width,
-                right: r.right_width,
+                left: r.left_width.unwrap_or(0.0),
+                right: r.right_width.unwrap_or(0.0),
             },
         ))
     }

@@ -87,9 +87,7 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
         } else {
             settings.tol_reduction
         };
-        if pred <= tol * (1.0 + merit0.abs())
-            && ev.violation_max <= settings.tol_violation
-        {
+        if pred <= tol * (1.0 + merit0.abs()) && ev.violation_max <= settings.tol_violation {
             status = Status::Optimal;
             history.push(settings::IterationLog::new(
                 it, &ev, 0.0, pred, 1.0, delta, true,
@@ -100,7 +98,11 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
         ws.trial_kappas(problem, &kappas, &mut trial_kappas);
         evaluator.evaluate(&trial_kappas, true, &mut trial);
         let mut merit1 = trial.cost() + mu * trial.violation_sum;
-        let mut rho = if pred > 0.0 { (merit0 - merit1) / pred } else { -1.0 };
+        let mut rho = if pred > 0.0 {
+            (merit0 - merit1) / pred
+        } else {
+            -1.0
+        };
         if trial.valid && rho < settings.eta_accept && trial.violation_sum > ev.violation_sum {
             // The step was spoiled by the curvature of the corridor constraints: try a
             // second-order correction before shrinking the trust region.

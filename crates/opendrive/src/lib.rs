@@ -68,7 +68,7 @@ pub use network::{
 pub use parse::{parse_file, parse_str, parse_str_with, ParseOptions};
 pub use road::{offset_curve_curvature, offset_curve_speed, LaneBorders, LaneSpan, Lateral};
 pub use route::{
-    build_route, Edges, LaneRef, RouteEnd, RouteLeg, RouteLine, RouteOptions, RouteSample,
-    RouteSpec,
+    build_route, Edges, LaneRef, RouteEnd, RouteJoint, RouteLeg, RouteLine, RouteOptions,
+    RouteSample, RouteSpec,
 };
 pub use svg::network_svg;

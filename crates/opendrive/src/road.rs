@@ -94,13 +94,21 @@ impl LaneBorders {
     }
 }
 
+/// Record starts within this distance of the evaluation point count as at it:
+/// width and border starts are relative to their lane section, so a route
+/// sampling at the absolute s `section.s + start` gets back `start` only to
+/// round-off, and would otherwise evaluate the old record at the new one's
+/// start (a kink inside a sampling interval instead of at a joint).
+const RECORD_EPS: f64 = 1e-9;
+
 /// Evaluates the record in effect at `ds`: the last record with start <= ds,
-/// or with `left` (limit from below) the last one with start < ds.
+/// or with `left` (limit from below) the last one with start < ds (both up
+/// to [`RECORD_EPS`]).
 fn eval_records(records: &[PolyRecord], ds: f64, left: bool) -> Option<Lateral> {
     let i = if left {
-        records.partition_point(|r| r.start < ds)
+        records.partition_point(|r| r.start < ds - RECORD_EPS)
     } else {
-        records.partition_point(|r| r.start <= ds)
+        records.partition_point(|r| r.start <= ds + RECORD_EPS)
     };
     let rec = if i == 0 {
         records.first()?

@@ -198,6 +198,35 @@ pub struct RouteLine {
     pub max_joint_gap: f64,
     /// Why the route ended.
     pub end: RouteEnd,
+    /// Every place where the lane-centre data switch records (a road, lane
+    /// section, plan-view geometry, lane offset, width or border record
+    /// starts), in route order. Consumers that fit curves to the samples
+    /// use them to find curvature jumps, heading kinks and steps.
+    pub joints: Vec<RouteJoint>,
+}
+
+/// A record boundary along a route: the lane centre is evaluated with one
+/// set of records before it and another after it, and the two sides may
+/// disagree.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RouteJoint {
+    /// Index of the first sample evaluated with the records after the
+    /// joint. When the two sides meet (`gap` below 1e-6 m) they share this
+    /// sample, which carries the values from before the joint (heading and
+    /// curvature), so `heading_jump` and `curvature_after` say what changes
+    /// there. Otherwise the sample before it ends the records before the
+    /// joint, and the two are joined by a straight step of length `gap`.
+    pub index: usize,
+    /// Route s of the sample at `index`.
+    pub s: f64,
+    /// Distance between the lane centres on both sides, m.
+    pub gap: f64,
+    /// Heading after minus heading before (direction of travel), rad.
+    pub heading_jump: f64,
+    /// Curvature just before the joint (direction of travel), 1/m.
+    pub curvature_before: f64,
+    /// Curvature just after the joint, 1/m.
+    pub curvature_after: f64,
 }
 
 impl RouteLine {
@@ -599,6 +628,7 @@ pub fn build_route(net: &Network, spec: &RouteSpec, opts: &RouteOptions) -> Resu
         samples: Vec::new(),
         legs: Vec::new(),
         max_joint_gap: 0.0,
+        joints: Vec::new(),
         limit: opts.max_length.unwrap_or(f64::INFINITY),
     };
     let mut visited: HashSet<(usize, i32, bool)> = HashSet::new();
@@ -737,6 +767,7 @@ pub fn build_route(net: &Network, spec: &RouteSpec, opts: &RouteOptions) -> Resu
         edges: opts.edges,
         max_joint_gap: b.max_joint_gap,
         end,
+        joints: b.joints,
     };
     if let Some(m) = opts.max_length {
         truncate(&mut line, m);
@@ -754,6 +785,9 @@ fn truncate(line: &mut RouteLine, m: f64) {
     let keep = line.samples.partition_point(|p| p.s < m);
     line.samples.truncate(keep);
     line.samples.push(last);
+    // A joint at the new last sample has nothing after it any more.
+    let n = line.samples.len();
+    line.joints.retain(|j| j.index + 1 < n);
     line.legs
         .retain(|l| l.route_s_start < m || l.route_s_start == 0.0);
     if let Some(l) = line.legs.last_mut() {
@@ -772,6 +806,7 @@ struct Builder<'a> {
     samples: Vec<RouteSample>,
     legs: Vec<RouteLeg>,
     max_joint_gap: f64,
+    joints: Vec<RouteJoint>,
     /// Stop sampling once the route is this long.
     limit: f64,
 }
@@ -987,7 +1022,17 @@ impl Builder<'_> {
             (Some(prev), None) => {
                 heading = prev.heading + wrap(heading - prev.heading);
                 let gap = (x - prev.x).hypot(y - prev.y);
-                if gap < 1e-6 {
+                let merged = gap < 1e-6;
+                let index = self.samples.len() - usize::from(merged);
+                self.joints.push(RouteJoint {
+                    index,
+                    s: if merged { prev.s } else { prev.s + gap },
+                    gap: if merged { 0.0 } else { gap },
+                    heading_jump: heading - prev.heading,
+                    curvature_before: prev.curvature,
+                    curvature_after: curvature,
+                });
+                if merged {
                     return Ok(());
                 }
                 self.max_joint_gap = self.max_joint_gap.max(gap);
