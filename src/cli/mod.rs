@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and dispatch.
 
+mod bench;
 mod check;
 mod plan;
 mod scenarios;
@@ -35,6 +36,9 @@ enum Command {
     /// Check a plan (path.csv) against a scenario with an independent Cartesian model and
     /// exact geometry; exits 1 when anything fails.
     Check(check::CheckArgs),
+    /// Benchmark solve times (median and worst of several runs after a warm-up), the time
+    /// split, and the scaling with the horizon.
+    Bench(bench::BenchArgs),
     /// List or export the built-in scenarios.
     Scenarios {
         #[command(subcommand)]
@@ -97,6 +101,20 @@ pub struct PlanArgs {
 }
 
 impl ScenarioArgs {
+    /// Loads the scenario, applies the overrides and builds the problem; validation errors
+    /// are prefixed with the scenario's origin (file path or `--builtin NAME`).
+    pub fn problem(&self) -> Result<(String, Scenario, tractrix::ocp::Problem)> {
+        let (name, sc) = self.load()?;
+        let origin = match (&self.scenario, &self.builtin, &self.xodr) {
+            (Some(p), _, _) => p.display().to_string(),
+            (None, Some(b), _) => format!("--builtin {b}"),
+            (None, None, Some(x)) => format!("--xodr {}", x.display()),
+            (None, None, None) => "--builtin paper-uturn".to_string(),
+        };
+        let problem = sc.problem().with_context(|| origin)?;
+        Ok((name, sc, problem))
+    }
+
     /// Loads the scenario and applies the overrides (validated like file values).
     pub fn load(&self) -> Result<(String, Scenario)> {
         let (name, mut sc) = match (&self.scenario, &self.builtin) {
@@ -215,6 +233,7 @@ pub fn main() -> i32 {
     let result = match command {
         Command::Plan(a) => plan::run(&a),
         Command::Check(a) => check::run(&a),
+        Command::Bench(a) => bench::run(&a),
         Command::Scenarios { action } => scenarios::run(&action).map(|_| 0),
         Command::Xodr { action } => xodr::run(&action).map(|_| 0),
     };

@@ -8,8 +8,7 @@ use tractrix::pipeline;
 use tractrix::sqp::Settings;
 
 pub fn run(args: &PlanArgs) -> Result<i32> {
-    let (name, scenario) = args.scenario.load()?;
-    let problem = scenario.problem()?;
+    let (name, scenario, problem) = args.scenario.problem()?;
     if scenario.road.xodr.is_some() && !args.quiet {
         for line in scenario.xodr_road()?.notes() {
             println!("{line}");

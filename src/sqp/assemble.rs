@@ -27,11 +27,18 @@ pub(crate) struct QpWorkspace {
     /// For each corridor row: the point record it constrains, its sample, and whether it is
     /// the upper bound.
     corridor_meta: Vec<(usize, usize, bool)>,
+    /// Per point record: bit 0 set when its upper corridor row was in the last QP, bit 1 for
+    /// the lower one.
+    included: Vec<u8>,
+    /// Seconds spent inside the QP backend.
+    pub(crate) qp_time: f64,
+    /// Seconds spent assembling QPs.
+    pub(crate) assemble_time: f64,
     n_eq: usize,
 }
 
 impl QpWorkspace {
-    pub(crate) fn new(problem: &Problem, _ev: &Evaluator<'_>) -> QpWorkspace {
+    pub(crate) fn new(problem: &Problem) -> QpWorkspace {
         let n = problem.n;
         let epi = usize::from(problem.objective.is_epigraph());
         QpWorkspace {
@@ -49,6 +56,9 @@ impl QpWorkspace {
             last_iterations: 0,
             corridor_rows: Vec::new(),
             corridor_meta: Vec::new(),
+            included: Vec::new(),
+            qp_time: 0.0,
+            assemble_time: 0.0,
             n_eq: 0,
         }
     }
@@ -66,6 +76,16 @@ impl QpWorkspace {
     #[inline]
     fn ti(&self) -> usize {
         4 * self.n_stage - 1
+    }
+
+    /// True when `trial` violates a corridor bound whose row was not in the last QP: the
+    /// step failed for want of a row, not because the trust region is too large.
+    pub(crate) fn trial_hits_missing_rows(&self, trial: &Evaluation) -> bool {
+        trial
+            .points
+            .iter()
+            .zip(&self.included)
+            .any(|(t, &inc)| (t.e > t.upper && inc & 1 == 0) || (t.e < t.lower && inc & 2 == 0))
     }
 
     /// Largest multiplier of the elastic corridor rows in the last solution.
@@ -119,6 +139,7 @@ impl QpWorkspace {
         settings: &Settings,
         backend: &mut dyn QpBackend,
     ) -> (QpStatus, f64) {
+        let t_asm = std::time::Instant::now();
         let n = problem.n;
         let v = &problem.vehicle;
         let kmax = v.max_curvature;
@@ -262,6 +283,8 @@ impl QpWorkspace {
         let act = settings.activation_distance;
         self.corridor_rows.clear();
         self.corridor_meta.clear();
+        self.included.clear();
+        self.included.resize(n * np, 0);
         for i in 1..=n {
             for p in 0..np {
                 let idx = (i - 1) * np + p;
@@ -269,6 +292,7 @@ impl QpWorkspace {
                 let tr = trial.map(|t| &t.points[idx]);
                 let up_near = rec.upper - rec.e < act || tr.is_some_and(|t| t.e > t.upper);
                 let lo_near = rec.e - rec.lower < act || tr.is_some_and(|t| t.e < t.lower);
+                self.included[idx] = u8::from(up_near) | (u8::from(lo_near) << 1);
                 for (near, grad, rhs, is_upper) in [
                     (up_near, rec.grad_upper, rec.upper - rec.e, true),
                     (lo_near, rec.grad_lower, rec.e - rec.lower, false),
@@ -318,7 +342,10 @@ impl QpWorkspace {
             b: &self.b,
             n_eq,
         };
+        self.assemble_time += t_asm.elapsed().as_secs_f64();
+        let tq = std::time::Instant::now();
         let status = backend.solve(&qp, &mut self.sol);
+        self.qp_time += tq.elapsed().as_secs_f64();
         self.last_iterations = self.sol.iterations;
         if self.sol.x.len() != n_var {
             return (QpStatus::Failed, f64::INFINITY);
@@ -363,7 +390,9 @@ impl QpWorkspace {
             b: &self.b,
             n_eq: self.n_eq,
         };
+        let tq = std::time::Instant::now();
         let status = backend.solve(&qp, &mut self.sol);
+        self.qp_time += tq.elapsed().as_secs_f64();
         self.last_iterations += self.sol.iterations;
         status
     }

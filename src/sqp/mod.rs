@@ -15,7 +15,7 @@ mod settings;
 mod solution;
 
 pub use settings::{IterationLog, Settings};
-pub use solution::{Solution, Status};
+pub use solution::{Solution, Status, Timing};
 
 use crate::ocp::{Evaluation, Evaluator, Problem};
 use crate::qp::{QpBackend, QpStatus};
@@ -25,25 +25,49 @@ use std::time::Instant;
 /// Solves `problem` with the given backend.
 pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend) -> Solution {
     let t0 = Instant::now();
+    if problem.objective.is_epigraph() && settings.warm_start_epigraph {
+        // The L-infinity SQP converges only linearly; starting it from the balanced
+        // least-squares optimum (j3, K = 1/2), which the quadratic SQP reaches in a few
+        // iterations, saves most of its iterations.
+        let mut ls = problem.clone();
+        ls.objective = crate::ocp::Objective::WeightedCentering;
+        ls.k = 0.5;
+        let first = solve_from(&ls, settings, backend, initial_guess(&ls), t0);
+        if first.status == Status::Optimal {
+            let mut sol = solve_from(problem, settings, backend, first.kappas.clone(), t0);
+            sol.iterations += first.iterations;
+            sol.qp_iterations += first.qp_iterations;
+            sol.timing.evaluate_s += first.timing.evaluate_s;
+            sol.timing.qp_s += first.timing.qp_s;
+            sol.timing.assemble_s += first.timing.assemble_s;
+            return sol;
+        }
+    }
+    solve_from(problem, settings, backend, initial_guess(problem), t0)
+}
+
+/// Solves `problem` from the curvature sequence `kappas` (which must satisfy the curvature
+/// and rate limits, e.g. [`initial_guess`] or a previous plan). `t0` starts the clock.
+pub fn solve_from(
+    problem: &Problem,
+    settings: &Settings,
+    backend: &mut dyn QpBackend,
+    kappas: Vec<f64>,
+    t0: Instant,
+) -> Solution {
     let evaluator = Evaluator::new(problem);
-    let mut kappas = initial_guess(problem);
+    let mut kappas = kappas;
     let mut ev = Evaluation::default();
     let mut trial = Evaluation::default();
     let mut soc = Evaluation::default();
+    let mut eval_time = 0.0;
+    let te = Instant::now();
     evaluator.evaluate(&kappas, true, &mut ev);
-    let mut ws = QpWorkspace::new(problem, &evaluator);
+    eval_time += te.elapsed().as_secs_f64();
+    let mut ws = QpWorkspace::new(problem);
     let mut history = Vec::new();
     if !ev.valid {
-        return Solution::finish(
-            problem,
-            &evaluator,
-            ev,
-            Status::InvalidStart,
-            0,
-            0,
-            history,
-            t0,
-        );
+        return Solution::finish(ev, Status::InvalidStart, 0, 0, history, t0);
     }
     // The exact-penalty weight must exceed the multipliers of the corridor rows, but no more
     // than needed: a huge weight lets round-off-sized violations of a trial step swamp its
@@ -55,6 +79,7 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
     let mut iterations = 0;
     let mut qp_iterations = 0u64;
     let mut use_trial_rows = false;
+    let mut missing_retries = 0;
     for it in 1..=settings.max_iterations {
         iterations = it;
         let trial_rows = if use_trial_rows { Some(&trial) } else { None };
@@ -96,7 +121,9 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
         }
         let mut trial_kappas = std::mem::take(&mut trial.kappas);
         ws.trial_kappas(problem, &kappas, &mut trial_kappas);
+        let te = Instant::now();
         evaluator.evaluate(&trial_kappas, true, &mut trial);
+        eval_time += te.elapsed().as_secs_f64();
         let mut merit1 = trial.cost() + mu * trial.violation_sum;
         let mut rho = if pred > 0.0 {
             (merit0 - merit1) / pred
@@ -110,7 +137,9 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
             if matches!(st, QpStatus::Solved | QpStatus::AlmostSolved) {
                 let mut soc_kappas = std::mem::take(&mut soc.kappas);
                 ws.trial_kappas(problem, &kappas, &mut soc_kappas);
+                let te = Instant::now();
                 evaluator.evaluate(&soc_kappas, true, &mut soc);
+                eval_time += te.elapsed().as_secs_f64();
                 let m = soc.cost() + mu * soc.violation_sum;
                 let r = (merit0 - m) / pred;
                 if soc.valid && r >= settings.eta_accept {
@@ -129,6 +158,7 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
         if accept {
             std::mem::swap(&mut ev, &mut trial);
             kappas.copy_from_slice(&ev.kappas);
+            missing_retries = 0;
             use_trial_rows = false;
             if rho > 0.5 && step > 0.8 * delta {
                 delta = (2.0 * delta).min(settings.max_trust);
@@ -141,6 +171,12 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
             }
         } else {
             use_trial_rows = trial.valid;
+            // A step spoiled only by points that had no row in the QP is retried with those
+            // rows and the same trust region (at most a few times in a row).
+            if trial.valid && missing_retries < 3 && ws.trial_hits_missing_rows(&trial) {
+                missing_retries += 1;
+                continue;
+            }
             delta = 0.25 * step.min(delta);
             if delta < settings.min_trust {
                 status = if ev.violation_max <= settings.tol_violation {
@@ -155,17 +191,13 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
     if status == Status::MaxIterations && ev.violation_max > settings.tol_violation {
         status = Status::MaxIterations;
     }
-    let mut sol = Solution::finish(
-        problem,
-        &evaluator,
-        ev,
-        status,
-        iterations,
-        qp_iterations,
-        history,
-        t0,
-    );
+    let mut sol = Solution::finish(ev, status, iterations, qp_iterations, history, t0);
     sol.penalty = mu;
+    sol.timing = Timing {
+        evaluate_s: eval_time,
+        qp_s: ws.qp_time,
+        assemble_s: ws.assemble_time,
+    };
     sol
 }
 

@@ -2,7 +2,7 @@
 
 use super::settings::IterationLog;
 use crate::model::State;
-use crate::ocp::{Evaluation, Evaluator, Problem};
+use crate::ocp::Evaluation;
 use std::time::Instant;
 
 /// How the SQP ended.
@@ -31,6 +31,17 @@ impl Status {
             Status::InvalidStart => "invalid_start",
         }
     }
+}
+
+/// Where the solve time went.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Timing {
+    /// Rollouts, Jacobians, body-point projections and the objective, s.
+    pub evaluate_s: f64,
+    /// Building the sparse QP, s.
+    pub assemble_s: f64,
+    /// Inside the QP backend, s.
+    pub qp_s: f64,
 }
 
 /// A plan and how it was found.
@@ -62,13 +73,13 @@ pub struct Solution {
     pub history: Vec<IterationLog>,
     /// Penalty weight used.
     pub penalty: f64,
+    /// Time split.
+    pub timing: Timing,
 }
 
 impl Solution {
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn finish(
-        _problem: &Problem,
-        _evaluator: &Evaluator<'_>,
         ev: Evaluation,
         status: Status,
         iterations: usize,
@@ -90,6 +101,7 @@ impl Solution {
             solve_time_s: t0.elapsed().as_secs_f64(),
             history,
             penalty: 0.0,
+            timing: Timing::default(),
         }
     }
 }
