@@ -110,11 +110,9 @@ pub fn run(action: &Action) -> Result<()> {
             for l in &line.legs {
                 let (mut lmin, mut rmin) = (f64::INFINITY, f64::INFINITY);
                 let mut kmax: f64 = 0.0;
-                for p in line
-                    .samples
-                    .iter()
-                    .filter(|p| p.s >= l.route_s_start && p.s <= l.route_s_end)
-                {
+                for p in line.samples.iter().filter(|p| {
+                    p.road_id == l.road_id && p.s >= l.route_s_start && p.s <= l.route_s_end
+                }) {
                     lmin = lmin.min(p.left_width);
                     rmin = rmin.min(p.right_width);
                     kmax = kmax.max(p.curvature.abs());

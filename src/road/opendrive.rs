@@ -284,6 +284,27 @@ pub fn road_from_route(route: &RouteLine, opts: &FitOptions) -> Result<RouteRoad
         }
     }
 
+    // Pieces end at every record boundary of the route (where the curvature or its slope
+    // may jump), so that merging never blends two records' curvatures.
+    let mut breaks = vec![false; poses.len()];
+    for j in &route.joints {
+        for m in [j.index.saturating_sub(usize::from(j.gap > 0.0)), j.index] {
+            if m < n {
+                breaks[stations[m].target] = true;
+            }
+        }
+    }
+
+    // next_break[i]: the first break after target i (or the last target)
+    let mut next_break = vec![poses.len() - 1; poses.len()];
+    for m in (0..poses.len().saturating_sub(1)).rev() {
+        next_break[m] = if breaks[m + 1] {
+            m + 1
+        } else {
+            next_break[m + 1]
+        };
+    }
+
     // --- Chained clothoid fit.
     let mut segments: Vec<Segment> = Vec::new();
     let mut line_s = vec![0.0; poses.len()];
@@ -294,7 +315,8 @@ pub fn road_from_route(route: &RouteLine, opts: &FitOptions) -> Result<RouteRoad
     let mut s_line = 0.0;
     let mut i = 0;
     while i + 1 < poses.len() {
-        let (j, fit) = longest_piece(&poses, i, start, opts);
+        let limit = next_break[i];
+        let (j, fit) = longest_piece(&poses, i, limit, start, opts);
         let seg = Segment::new(s_line, fit.length, start, fit.k0, fit.k1);
         // Positions of the covered samples along the piece, proportional to their arc length.
         let span = poses[j].s - poses[i].s;
@@ -589,15 +611,15 @@ struct PieceFit {
     converged: bool,
 }
 
-/// The longest run of samples from `i` that one clothoid from `start` covers within the
-/// tolerance: exponential search, then bisection.
+/// The longest run of samples from `i` (up to `last`) that one clothoid from `start` covers
+/// within the tolerance: exponential search, then bisection.
 fn longest_piece(
     poses: &[Target],
     i: usize,
+    last: usize,
     start: (f64, f64, f64),
     opts: &FitOptions,
 ) -> (usize, PieceFit) {
-    let last = poses.len() - 1;
     let mut best_j = i + 1;
     let mut best = solve(poses, i, i + 1, start);
     let ok = |f: &PieceFit| f.converged && f.max_dev <= opts.tolerance;

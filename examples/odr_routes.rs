@@ -1,0 +1,122 @@
+//! Plans the OpenDRIVE route scenarios of `docs/OPENDRIVE.md` and prints one table row per
+//! scenario:
+//!
+//! ```text
+//! cargo run --release --example odr_routes -- [--out DIR] [--figures DIR] examples/odr_*.toml
+//! ```
+//!
+//! Each scenario's `path.csv`, `report.json`, `plan.svg` and `profiles.svg` go to
+//! `DIR/NAME/` (default `out/odr`); with `--figures`, `plan.svg` is also copied to
+//! `FIGURES/NAME.svg`.
+//!
+//! This is `tractrix plan` with one difference: the SQP's exact-penalty weight is capped at
+//! 1e4 instead of 1e9. On an infeasible problem (a lane narrower than the swept path) every
+//! elastic corridor row is active, its multiplier equals the weight, so the SQP's
+//! multiplier-driven update quadruples the weight at every iteration until the QPs become
+//! ill-conditioned and fail; with the cap the SQP ends at the least-violation plan and
+//! reports `infeasible` with its diagnosis. Feasible plans never raise the weight near the
+//! cap, so for them the result is the same as `tractrix plan`'s.
+
+use std::path::{Path, PathBuf};
+use tractrix::figures::{plan_figure, profiles_figure};
+use tractrix::output::{path_csv, Report};
+use tractrix::pipeline;
+use tractrix::scenario::Scenario;
+use tractrix::sqp::Settings;
+
+fn main() {
+    let mut out = PathBuf::from("out/odr");
+    let mut figures: Option<PathBuf> = None;
+    let mut files = Vec::new();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--out" => out = args.next().map(PathBuf::from).unwrap_or(out),
+            "--figures" => figures = args.next().map(PathBuf::from),
+            _ => files.push(PathBuf::from(a)),
+        }
+    }
+    if files.is_empty() {
+        eprintln!("usage: odr_routes [--out DIR] [--figures DIR] SCENARIO.toml ...");
+        std::process::exit(2);
+    }
+    println!("| scenario | route | vehicle | edges | status | verified | max left / right (m) | solve (s) | must be wider (left / right, m) |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    let mut failed = false;
+    for f in &files {
+        if let Err(e) = run(f, &out, figures.as_deref()) {
+            eprintln!("{}: {e}", f.display());
+            failed = true;
+        }
+    }
+    if failed {
+        std::process::exit(1);
+    }
+}
+
+fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn std::error::Error>> {
+    let sc = Scenario::from_file(file)?;
+    let name = sc.name.clone().unwrap_or_else(|| {
+        file.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scenario".into())
+    });
+    let problem = sc.problem()?;
+    let x = sc.xodr_road()?;
+    for n in x.notes() {
+        eprintln!("{name}: {n}");
+    }
+    let settings = Settings {
+        max_penalty: 1e4,
+        ..Settings::default()
+    };
+    let o = pipeline::run(&problem, &settings);
+    let dir = out.join(&name);
+    std::fs::create_dir_all(&dir)?;
+    std::fs::write(dir.join("path.csv"), path_csv(&o.plan))?;
+    std::fs::write(
+        dir.join("report.json"),
+        Report::new(&name, &problem, &o).to_json(),
+    )?;
+    let plan = plan_figure(&format!("{name}: planned swept path"), &problem, &o).to_svg();
+    std::fs::write(dir.join("plan.svg"), &plan)?;
+    std::fs::write(
+        dir.join("profiles.svg"),
+        profiles_figure(&format!("{name}: state profiles"), &problem, &o).to_svg(),
+    )?;
+    if let Some(fig) = figures {
+        std::fs::create_dir_all(fig)?;
+        std::fs::write(fig.join(format!("{name}.svg")), &plan)?;
+    }
+    let need = |c: &str| {
+        o.diagnosis
+            .iter()
+            .filter(|d| d.constraint == c)
+            .map(|d| d.violation)
+            .fold(0.0, f64::max)
+    };
+    let wider = if o.status == "optimal" {
+        "-".to_string()
+    } else {
+        format!("{:.2} / {:.2}", need("road_left"), need("road_right"))
+    };
+    let r = &sc.road;
+    println!(
+        "| {name} | {} | {} | {} | {} | {} | {:.2} / {:.2} | {:.1} | {wider} |",
+        r.route.clone().unwrap_or_default().join(" "),
+        sc.vehicle.preset.clone().unwrap_or_default(),
+        r.edges.clone().unwrap_or_else(|| "carriageway".into()),
+        o.status,
+        o.verified,
+        o.metrics.max_left,
+        o.metrics.max_right,
+        o.solution.solve_time_s,
+    );
+    for d in &o.diagnosis {
+        eprintln!(
+            "{name}:   {} ({}) s = {:.1} .. {:.1} m by {:.3}",
+            d.constraint, d.body, d.s_start, d.s_end, d.violation
+        );
+    }
+    Ok(())
+}
