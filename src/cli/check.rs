@@ -36,9 +36,7 @@ pub fn run(args: &CheckArgs) -> Result<i32> {
     let sargs = ScenarioArgs {
         scenario: scenario_file,
         builtin: args.builtin.clone(),
-        objective: None,
-        k: None,
-        ds: None,
+        ..Default::default()
     };
     let (name, _, problem) = sargs.problem()?;
     let plan_path = plan_file;

@@ -121,9 +121,8 @@ pub fn run(args: &CompareArgs) -> Result<i32> {
     let sargs = ScenarioArgs {
         scenario: args.scenario.clone(),
         builtin: args.builtin.clone(),
-        objective: None,
-        k: None,
         ds: args.ds,
+        ..Default::default()
     };
     let (name, scenario) = sargs.load()?;
     let problems = objective_problems(&scenario, &objectives, args.k)?;

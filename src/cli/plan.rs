@@ -19,7 +19,12 @@ fn say(line: &str) {
 }
 
 pub fn run(args: &PlanArgs) -> Result<i32> {
-    let (name, _, problem) = args.scenario.problem()?;
+    let (name, scenario, problem) = args.scenario.problem()?;
+    if scenario.road.xodr.is_some() && !args.quiet {
+        for line in scenario.xodr_road()?.notes() {
+            println!("{line}");
+        }
+    }
     let outcome = pipeline::run(&problem, &Settings::default());
     let report = Report::new(&name, &problem, &outcome);
     let dir = &args.out;
@@ -116,6 +121,17 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
                 "no valid plan: wrote {}/{{report.json, plan.svg, profiles.svg}} (--allow-violation writes the least-violation plan)",
                 dir.display()
             )),
+        }
+        for (side, c) in [("left", "road_left"), ("right", "road_right")] {
+            let need = outcome
+                .diagnosis
+                .iter()
+                .filter(|d| d.constraint == c)
+                .map(|d| d.violation)
+                .fold(0.0, f64::max);
+            if need > 0.0 {
+                println!("  the drivable area would have to be {need:.2} m wider on the {side} (margin included)");
+            }
         }
     }
     Ok(if outcome.status == "optimal" && outcome.verified {

@@ -69,8 +69,8 @@ fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
         s
     };
     let mut narrow = base.clone();
-    narrow.road.left_width = 6.0;
-    narrow.road.right_width = 6.0;
+    narrow.road.left_width = Some(6.0);
+    narrow.road.right_width = Some(6.0);
     let mut coarse = base.clone();
     coarse.planner.ds = 0.2;
     vec![

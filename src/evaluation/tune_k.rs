@@ -85,13 +85,14 @@ pub fn uturn_family(vehicle: &VehicleSpec, curvatures: &[f64], ds: f64) -> Vec<(
             out.push((
                 name.clone(),
                 Scenario {
+                    base_dir: None,
                     name: Some(name),
                     vehicle: vehicle.clone(),
                     road: RoadSpec {
                         start: [0.0, 0.0],
                         heading: 0.0,
-                        left_width: UTURN_FAMILY_WIDTH,
-                        right_width: UTURN_FAMILY_WIDTH,
+                        left_width: Some(UTURN_FAMILY_WIDTH),
+                        right_width: Some(UTURN_FAMILY_WIDTH),
                         segments: vec![
                             SegmentFile::Line {
                                 length: UTURN_FAMILY_STRAIGHT,
@@ -104,6 +105,7 @@ pub fn uturn_family(vehicle: &VehicleSpec, curvatures: &[f64], ds: f64) -> Vec<(
                                 length: UTURN_FAMILY_STRAIGHT,
                             },
                         ],
+                        ..RoadSpec::default()
                     },
                     obstacles: vec![],
                     planner: PlannerSpec {

@@ -83,12 +83,14 @@ pub fn builtin(name: &str) -> Option<Scenario> {
             road: RoadSpec {
                 start: [0.0, 0.0],
                 heading: 0.0,
-                left_width: 10.0,
-                right_width: 10.0,
+                left_width: Some(10.0),
+                right_width: Some(10.0),
                 segments: uturn_segments(),
+                ..RoadSpec::default()
             },
             obstacles: vec![],
             planner: planner("j3", 0.45, 0.1),
+            base_dir: None,
         }),
         "paper-roundabout" => {
             let k = 0.056;
@@ -100,8 +102,8 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: 10.0,
-                    right_width: 10.0,
+                    left_width: Some(10.0),
+                    right_width: Some(10.0),
                     segments: vec![
                         SegmentFile::Line { length: line },
                         SegmentFile::Arc {
@@ -110,9 +112,11 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                         },
                         SegmentFile::Line { length: line },
                     ],
+                    ..RoadSpec::default()
                 },
                 obstacles: vec![],
                 planner: planner("j3", 0.40, 0.2),
+                base_dir: None,
             })
         }
         "paper-obstacles" => {
@@ -150,9 +154,10 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: 8.0,
-                    right_width: 8.0,
+                    left_width: Some(8.0),
+                    right_width: Some(8.0),
                     segments: uturn_segments(),
+                    ..RoadSpec::default()
                 },
                 obstacles: vec![
                     ObstacleSpec {
@@ -165,17 +170,20 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                     },
                 ],
                 planner: planner("j3", 0.45, 0.2),
+                base_dir: None,
             })
         }
         "blocked-road" => Some(Scenario {
+            base_dir: None,
             name: Some("blocked-road".into()),
             vehicle: preset("scania-24m"),
             road: RoadSpec {
                 start: [0.0, 0.0],
                 heading: 0.0,
-                left_width: 3.5,
-                right_width: 3.5,
+                left_width: Some(3.5),
+                right_width: Some(3.5),
                 segments: vec![SegmentFile::Line { length: 30.0 }],
+                ..RoadSpec::default()
             },
             // Wider than the road on both sides: no gap at all.
             obstacles: vec![ObstacleSpec {
@@ -189,13 +197,14 @@ pub fn builtin(name: &str) -> Option<Scenario> {
             // is 3.6 m wide (wide enough on the straights).
             let k = 0.05;
             Some(Scenario {
+                base_dir: None,
                 name: Some("narrow-curve".into()),
                 vehicle: preset("cebon-17m"),
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: 1.8,
-                    right_width: 1.8,
+                    left_width: Some(1.8),
+                    right_width: Some(1.8),
                     segments: vec![
                         SegmentFile::Line { length: 5.0 },
                         SegmentFile::Arc {
@@ -204,6 +213,7 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                         },
                         SegmentFile::Line { length: 5.0 },
                     ],
+                    ..RoadSpec::default()
                 },
                 obstacles: vec![],
                 planner: planner("j3", 0.45, 0.5),
@@ -214,13 +224,14 @@ pub fn builtin(name: &str) -> Option<Scenario> {
             // is at radius 8 m.
             let k = 0.2;
             Some(Scenario {
+                base_dir: None,
                 name: Some("tight-curve".into()),
                 vehicle: preset("cebon-17m"),
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: 3.0,
-                    right_width: 3.0,
+                    left_width: Some(3.0),
+                    right_width: Some(3.0),
                     segments: vec![
                         SegmentFile::Line { length: 5.0 },
                         SegmentFile::Arc {
@@ -229,6 +240,7 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                         },
                         SegmentFile::Line { length: 5.0 },
                     ],
+                    ..RoadSpec::default()
                 },
                 obstacles: vec![],
                 planner: planner("j3", 0.45, 0.5),
