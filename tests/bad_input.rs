@@ -116,7 +116,7 @@ fn missing_field() {
     bad_road(
         "missing_field",
         "left_width = 4.0\nsegments = [ { kind = \"line\", length = 30.0 } ]",
-        &["missing field `right_width`", "line"],
+        &["road.right_width", "missing"],
     );
 }
 
