@@ -23,8 +23,10 @@
 //!   every point therefore stays within `D = speed * l` of where it was at either end, so the
 //!   stretch is safe for a constraint when the clearances at its two ends add up to at least
 //!   `D`. Otherwise the stretch is bisected (the pose in the middle comes from the Cartesian
-//!   model) up to [`MAX_BISECTIONS`] times; what is still not proved safe is reported, with
-//!   the shortfall as its amount.
+//!   model) up to [`MAX_BISECTIONS`] times, within a work budget of
+//!   [`BISECTION_BUDGET_PER_INTERVAL`] poses per interval; what is still not proved safe is
+//!   reported, with the shortfall as its amount. A plan whose clearance is below the motion
+//!   bound is therefore rejected even if it may touch nothing: the check is conservative.
 //! - **Inputs**: `|kappa| <= max_curvature` and `|kappa_i - kappa_{i-1}| <= rate * ds`, and
 //!   evenly spaced rows.
 

@@ -392,3 +392,17 @@ fn unreadable_plans_are_errors() {
     assert_eq!(code, 1);
     assert!(err.contains("trailer_y") && err.contains("NaN"), "{err}");
 }
+
+#[test]
+fn absurd_rows_are_checked_with_bounded_work() {
+    // A curvature of 1e19 sends the re-integrated vehicle anywhere; the check must still end
+    // with a verdict after a bounded number of poses (rows plus the bisection budget).
+    let mut rows = straight_rows();
+    rows[17][4] = 1e19;
+    let (code, v) = check("absurd", STRAIGHT, &rows);
+    assert_eq!(code, 1);
+    let instants = v["instants"].as_u64().expect("instants") as usize;
+    let budget = tractrix::verify::BISECTION_BUDGET_PER_INTERVAL * (rows.len() - 1);
+    assert!(instants <= rows.len() + budget, "{instants}");
+    assert!(failures(&v).iter().any(|x| x.0 == "curvature" && (x.2 - 8.5).abs() < 1e-9));
+}
