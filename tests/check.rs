@@ -404,5 +404,7 @@ fn absurd_rows_are_checked_with_bounded_work() {
     let instants = v["instants"].as_u64().expect("instants") as usize;
     let budget = tractrix::verify::BISECTION_BUDGET_PER_INTERVAL * (rows.len() - 1);
     assert!(instants <= rows.len() + budget, "{instants}");
-    assert!(failures(&v).iter().any(|x| x.0 == "curvature" && (x.2 - 8.5).abs() < 1e-9));
+    assert!(failures(&v)
+        .iter()
+        .any(|x| x.0 == "curvature" && (x.2 - 8.5).abs() < 1e-9));
 }

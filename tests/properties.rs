@@ -118,6 +118,14 @@ proptest! {
         let opts = Options { max_length: 40.0, max_obstacles: 2, ..Options::default() };
         let sc = arbitrary(seed, &opts).expect("generator");
         let (pb, o) = plan(&sc);
+        // Shown with --nocapture: the mix of verdicts the cases exercised.
+        eprintln!(
+            "arbitrary seed {seed}: {} (verified {}, {} diagnosis entries, {} obstacles)",
+            o.status,
+            o.verified,
+            o.diagnosis.len(),
+            pb.obstacles.len()
+        );
         assert_honest(&pb, &o, &sc);
     }
 }
