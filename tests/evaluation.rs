@@ -159,6 +159,20 @@ fn best_k_minimises_the_summed_imbalance_over_complete_grid_values() {
     assert_eq!(s.best_per_road()[1].k_area, Some(0.6));
     // The zero crossing needs two usable neighbours: 0.5 failed, so 0.4 -> 0.6 is not used.
     assert_eq!(s.best_per_road()[1].k_area_zero, None);
+    // A road on which every plan failed says nothing about K: it is left out, and the
+    // others decide (K = 0.4 for road 0 alone, the first of the tie).
+    let s = synthetic(|r, _| if r == 1 { "invalid_start" } else { "optimal" });
+    assert_eq!(s.usable_roads(), vec![0]);
+    assert_eq!(
+        s.failed_roads(),
+        vec![("b-right".to_string(), vec!["invalid_start".to_string()])]
+    );
+    let b = s.best_overall().unwrap();
+    assert!(b.complete && b.roads == 1);
+    assert_eq!(b.k, 0.4);
+    assert!(s.to_markdown(None).contains("Left out: **b-right**"));
+    let md = s.to_markdown(None);
+    assert!(!md.contains("NaN"), "{md}");
     // Nothing complete: every K is considered and the result says so.
     let s = synthetic(|r, j| {
         if (r + j) % 2 == 0 {

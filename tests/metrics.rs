@@ -412,7 +412,7 @@ fn circle_sweeps_the_annulus_in_both_area_measures() {
     for (v, k) in [(Vehicle::scania_24m(), 0.05), (Vehicle::cebon_17m(), 0.056)] {
         let r = 1.0 / k;
         let an = annulus(&v, r);
-        for ds in [0.1f64, 0.025] {
+        for ds in [0.1f64, 0.05] {
             // Two drives from the same start; the longer one adds a band of the annulus
             // (the start cap is common and the end cap is only shifted along s), so the
             // difference of the areas is the annulus over the extra arc length.

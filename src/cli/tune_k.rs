@@ -7,6 +7,7 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 use tractrix::evaluation::figure::k_search_chart;
 use tractrix::evaluation::paper::paper_k;
+use tractrix::evaluation::tune_k::UTURN_FAMILY_WIDTH;
 use tractrix::evaluation::{parse_grid, search_k, uturn_family, KSearch, UTURN_FAMILY_CURVATURES};
 use tractrix::scenario::{builtin, builtin_names, Scenario, VehicleSpec};
 use tractrix::sqp::Settings;
@@ -17,7 +18,7 @@ pub struct TuneKArgs {
     /// Scenario files whose roads are searched; default: the built-in `uturn-family`
     /// (U-turns of curvature 0.04, 0.05, 0.065 and 0.08, turning left and right).
     pub scenarios: Vec<PathBuf>,
-    /// Built-in scenarios to add as roads (repeatable).
+    /// Built-in scenarios to add as roads (repeatable); `uturn-family` adds the family.
     #[arg(long)]
     pub builtin: Vec<String>,
     /// Vehicle for every road: a preset (scania-24m, cebon-17m), a built-in scenario name or
@@ -105,16 +106,32 @@ pub fn search_input(args: &TuneKArgs) -> Result<SearchInput> {
         });
         roads.push((name, sc));
     }
+    let mut with_family = false;
     for b in &args.builtin {
+        if b == "uturn-family" {
+            with_family = true;
+            continue;
+        }
         let sc = builtin(b).ok_or_else(|| {
             anyhow!(
-                "--builtin: unknown scenario \"{b}\" (known: {})",
+                "--builtin: unknown scenario \"{b}\" (known: uturn-family, {})",
                 builtin_names().join(", ")
             )
         })?;
         roads.push((b.clone(), sc));
     }
-    let family = roads.is_empty();
+    let family = roads.is_empty() || with_family;
+    if !(family || args.curvatures.is_empty()) {
+        bail!("--curvatures: applies only to the built-in uturn-family");
+    }
+    for (_, sc) in roads.iter_mut() {
+        if let Some(v) = &vehicle {
+            sc.vehicle = v.clone();
+        }
+        if let Some(ds) = args.ds {
+            sc.planner.ds = ds;
+        }
+    }
     if family {
         let curv = if args.curvatures.is_empty() {
             UTURN_FAMILY_CURVATURES.to_vec()
@@ -122,13 +139,11 @@ pub fn search_input(args: &TuneKArgs) -> Result<SearchInput> {
             args.curvatures.clone()
         };
         for &k in &curv {
-            if !k.is_finite()
-                || k <= 0.0
-                || k * tractrix::evaluation::tune_k::UTURN_FAMILY_WIDTH >= 1.0
-            {
+            if !k.is_finite() || k <= 0.0 || k * UTURN_FAMILY_WIDTH >= 1.0 {
                 bail!(
-                    "--curvatures: {k} must be positive and below {} (the family's road is 10 m wide each side)",
-                    1.0 / tractrix::evaluation::tune_k::UTURN_FAMILY_WIDTH
+                    "--curvatures: {k} must be positive and below {} (the family's road is {} m wide each side)",
+                    1.0 / UTURN_FAMILY_WIDTH,
+                    UTURN_FAMILY_WIDTH
                 );
             }
         }
@@ -136,19 +151,7 @@ pub fn search_input(args: &TuneKArgs) -> Result<SearchInput> {
             preset: Some("scania-24m".into()),
             ..VehicleSpec::default()
         });
-        roads = uturn_family(&v, &curv, args.ds.unwrap_or(0.1));
-    } else {
-        if !args.curvatures.is_empty() {
-            bail!("--curvatures: applies only to the built-in uturn-family (no scenarios given)");
-        }
-        for (_, sc) in roads.iter_mut() {
-            if let Some(v) = &vehicle {
-                sc.vehicle = v.clone();
-            }
-            if let Some(ds) = args.ds {
-                sc.planner.ds = ds;
-            }
-        }
+        roads.extend(uturn_family(&v, &curv, args.ds.unwrap_or(0.1)));
     }
     let first = roads[0].1.vehicle.clone();
     let shared = roads.iter().all(|(_, sc)| sc.vehicle == first);
@@ -227,7 +230,7 @@ pub fn run(args: &TuneKArgs) -> Result<i32> {
         match search.best_overall() {
             Some(b) => println!(
                 "best K across {} roads{}: {} (sum |a_L - a_R| = {:.1} m^2){}",
-                search.roads.len(),
+                b.roads,
                 input
                     .vehicle
                     .as_ref()
@@ -239,6 +242,12 @@ pub fn run(args: &TuneKArgs) -> Result<i32> {
                     .map_or(String::new(), |k| format!("; the paper: {k}"))
             ),
             None => println!("no usable plan: no best K"),
+        }
+        for (road, st) in search.failed_roads() {
+            println!(
+                "{road}: no verified plan at any K ({}), left out",
+                st.join(", ")
+            );
         }
         if failed > 0 {
             println!("{failed} plans were not verified optima (see tune_k.csv)");

@@ -236,11 +236,22 @@ pub fn k_search_chart(title: &str, search: &KSearch, paper_k: Option<f64>) -> Ch
     let best = search.best_overall();
     if let Some(b) = &best {
         chart.add_subtitle(&format!(
-            "Best K across the {} roads (smallest sum of |a_L − a_R|): {}{}",
-            search.roads.len(),
+            "Best K across the {} roads (smallest sum of |a_L − a_R|): {}{}. Right turns (dashed) mirror the left turns.",
+            b.roads,
             b.k,
             paper_k.map_or(String::new(), |k| format!("; the paper chose {k}"))
         ));
+        let failed = search.failed_roads();
+        if !failed.is_empty() {
+            chart.add_subtitle(&format!(
+                "No verified plan at any K (left out): {}",
+                failed
+                    .iter()
+                    .map(|(r, st)| format!("{r} ({})", st.join(", ")))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ));
+        }
     }
     let mut families: Vec<&str> = Vec::new();
     for r in &search.roads {

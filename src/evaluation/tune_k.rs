@@ -199,8 +199,11 @@ pub struct OverallBest {
     pub k_ground: f64,
     /// That sum, m^2.
     pub ground_sum: f64,
-    /// False when no K had a verified optimum on every road (then all plans were used).
+    /// False when no K had a verified optimum on every usable road (then all plans were
+    /// used).
     pub complete: bool,
+    /// Number of roads the choice was made on (see [`KSearch::usable_roads`]).
+    pub roads: usize,
 }
 
 /// All plans of a search: `points[road * ks.len() + j]` is road `road` at `ks[j]`.
@@ -284,9 +287,33 @@ impl KSearch {
         &self.points[road * self.ks.len() + j]
     }
 
-    /// True when every road's plan at grid index `j` is a verified optimum.
+    /// Roads with a verified optimum at one K at least: the set the best K is chosen for.
+    /// A road on which the planner fails at every K says nothing about K.
+    pub fn usable_roads(&self) -> Vec<usize> {
+        (0..self.roads.len())
+            .filter(|&r| (0..self.ks.len()).any(|j| self.point(r, j).ok()))
+            .collect()
+    }
+
+    /// Roads without any verified plan, with the statuses they ended in.
+    pub fn failed_roads(&self) -> Vec<(String, Vec<String>)> {
+        let usable = self.usable_roads();
+        (0..self.roads.len())
+            .filter(|r| !usable.contains(r))
+            .map(|r| {
+                let mut st: Vec<String> = (0..self.ks.len())
+                    .map(|j| self.point(r, j).status.clone())
+                    .collect();
+                st.sort();
+                st.dedup();
+                (self.roads[r].clone(), st)
+            })
+            .collect()
+    }
+
+    /// True when every usable road's plan at grid index `j` is a verified optimum.
     pub fn complete_at(&self, j: usize) -> bool {
-        (0..self.roads.len()).all(|r| self.point(r, j).ok())
+        self.usable_roads().iter().all(|&r| self.point(r, j).ok())
     }
 
     /// The best K of every road.
@@ -342,8 +369,12 @@ impl KSearch {
         } else {
             (complete, true)
         };
+        let mut roads = self.usable_roads();
+        if roads.is_empty() {
+            roads = (0..self.roads.len()).collect();
+        }
         let sum = |j: usize, f: &dyn Fn(&KPoint) -> f64| -> f64 {
-            (0..self.roads.len()).map(|r| f(self.point(r, j))).sum()
+            roads.iter().map(|&r| f(self.point(r, j))).sum()
         };
         let (ja, area_sum) = argmin(cands.iter().map(|&j| (j, sum(j, &|p| p.area_imbalance()))))?;
         let (jm, max_sum) = argmin(cands.iter().map(|&j| (j, sum(j, &|p| p.max_imbalance()))))?;
@@ -352,8 +383,9 @@ impl KSearch {
                 .iter()
                 .map(|&j| (j, sum(j, &|p| p.ground_left_minus_right.abs()))),
         )?;
-        let area_worst = (0..self.roads.len())
-            .map(|r| self.point(r, ja).area_imbalance())
+        let area_worst = roads
+            .iter()
+            .map(|&r| self.point(r, ja).area_imbalance())
             .fold(0.0, f64::max);
         Some(OverallBest {
             k: self.ks[ja],
@@ -364,6 +396,7 @@ impl KSearch {
             k_ground: self.ks[jg],
             ground_sum,
             complete: is_complete,
+            roads: roads.len(),
         })
     }
 
@@ -402,7 +435,7 @@ impl KSearch {
             let _ = writeln!(
                 s,
                 "**Best K across the {} roads: {}** (sum of |a_L − a_R| = {:.1} m², worst road {:.1} m²){}{}.\n",
-                self.roads.len(),
+                b.roads,
                 b.k,
                 b.area_sum,
                 b.area_worst,
@@ -413,6 +446,13 @@ impl KSearch {
                     "; NOTE: no K had a verified optimum on every road"
                 }
             );
+            for (road, statuses) in self.failed_roads() {
+                let _ = writeln!(
+                    s,
+                    "Left out: **{road}**, no verified plan at any K (status {}).\n",
+                    statuses.join(", ")
+                );
+            }
             let _ = writeln!(
                 s,
                 "By the max-left / max-right balance instead: K = {} (sum of |max left − max right| = {:.2} m). By the ground areas instead of the (s, e) plane: K = {} (sum {:.1} m²).\n",
@@ -422,17 +462,24 @@ impl KSearch {
         s.push_str("| road | best K by \\|a_L − a_R\\| | \\|a_L − a_R\\| there [m²] | zero crossing of a_L − a_R | best K by \\|max L − max R\\| | \\|max L − max R\\| there [m] |\n");
         s.push_str("|---|---:|---:|---:|---:|---:|\n");
         let fmt_k = |k: Option<f64>| k.map_or("—".to_string(), |k| format!("{k}"));
+        let fmt_v = |v: f64, prec: usize| {
+            if v.is_finite() {
+                format!("{v:.prec$}")
+            } else {
+                "—".to_string()
+            }
+        };
         for rb in self.best_per_road() {
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.1} | {} | {} | {:.2} |",
+                "| {} | {} | {} | {} | {} | {} |",
                 rb.road,
                 fmt_k(rb.k_area),
-                rb.area_imbalance,
+                fmt_v(rb.area_imbalance, 1),
                 rb.k_area_zero
                     .map_or("—".to_string(), |k| format!("{k:.3}")),
                 fmt_k(rb.k_max),
-                rb.max_imbalance
+                fmt_v(rb.max_imbalance, 2)
             );
         }
         s.push_str("\nSigned a_L − a_R [m²] for every road (columns) and K (rows); `*` marks a plan that is not a verified optimum:\n\n");
