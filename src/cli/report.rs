@@ -523,7 +523,7 @@ fn results_md(d: &ReportData) -> String {
                 s,
                 "- j4 and j5 do not pull the vehicle back to the centre after the turn: at the end of the plan the axles are \
                  {:.2} m (j4) and {:.2} m (j5) off the centre, against {:.2} m for j3: {}. Over the last straight, once \
-                 the whole vehicle has left the curve (s ≥ {:.1} m), the RMS offset of the tractor axle is:\n",
+                 the whole vehicle has left the curve (s ≥ {:.1} m), the RMS offsets of the two axles are:\n",
                 a4.final_offset(),
                 a5.final_offset(),
                 a3.final_offset(),
@@ -756,24 +756,34 @@ fn results_md(d: &ReportData) -> String {
                 "Left and right turns do not all give the same best K, which a mirror-symmetric problem should: see the table."
             }
         );
-        for (road, statuses) in search.failed_roads() {
+        let failed = search.failed_roads();
+        if !failed.is_empty() {
+            let names: Vec<&str> = failed.iter().map(|f| f.0.as_str()).collect();
+            let mut statuses: Vec<&str> = failed
+                .iter()
+                .flat_map(|f| f.1.iter().map(String::as_str))
+                .collect();
+            statuses.sort();
+            statuses.dedup();
             let _ = write!(
                 s,
-                "  - {road} is left out of the {preset} set: no verified plan at any K (status {}).",
+                "  - Left out of the {preset} set: {} — no verified plan at any K (status {}).",
+                names.join(", "),
                 statuses.join(", ")
             );
-            if statuses.iter().any(|x| x == "invalid_start") {
+            if statuses.contains(&"invalid_start") {
                 s.push_str(
                     " `invalid_start` means the planner could not evaluate its first iterate, the tractor following \
                      the reference line.",
                 );
-                if preset == "scania-24m" && road.contains("0.080") {
+                if preset == "scania-24m" && names.iter().all(|n| n.contains("0.080")) {
                     s.push_str(
                         " We traced this case: on the 12.5 m radius — shorter than the trailer's 13.97 m — that \
                          iterate folds the trailer to a joint angle of about 57°, and a point near the trailer's rear \
                          then lies about 12 m of arc from the hint it is projected from (its distance back along the \
                          unfolded vehicle), beyond the reach of the local projection (`PROJECTION_TRAVEL` = 12 m in \
-                         `src/body.rs`). It is a limitation of the planner's start, not a proof that no plan exists.",
+                         `src/body.rs`). It is a limitation of the planner's start, not a proof that no plan exists; \
+                         the paper does not say which curvatures its set held.",
                     );
                 }
             }
@@ -789,6 +799,7 @@ fn results_md(d: &ReportData) -> String {
     } else {
         f64::NAN
     };
+    let step = (step * 1e9).round() / 1e9;
     s.push_str("\nThe paper reports that one K performs best on every road of its (unpublished) set of U-turns. ");
     for (preset, _, search) in d.searches {
         let per = search.best_per_road();
@@ -811,13 +822,49 @@ fn results_md(d: &ReportData) -> String {
             }
         );
     }
-    s.push_str(
-        "Where our value differs from the paper's, the candidates are: the roads of the family (the paper gives neither \
-         its curvatures nor its straights or widths, and the balance point depends on the curvature and on how much of \
-         the trailer's settling after the turn lies within the horizon), the grid (the paper's step is not stated; a \
-         zero crossing near the middle of two grid values can be resolved either way), and the area measure (the \
-         ground-area column shows where the other convention would put K).\n\n",
-    );
+    let all_agree =
+        d.searches.iter().all(
+            |(_, input, search)| match (search.best_overall(), input.paper_k) {
+                (Some(b), Some(pk)) => (b.k - pk).abs() < 1e-9,
+                _ => true,
+            },
+        );
+    if all_agree {
+        s.push_str("On this grid our best K equals the paper's for both vehicles. ");
+        let mut finer = Vec::new();
+        for (preset, _, search) in d.searches {
+            let zeros: Vec<f64> = search
+                .best_per_road()
+                .iter()
+                .filter_map(|r| r.k_area_zero)
+                .collect();
+            if zeros.is_empty() {
+                continue;
+            }
+            let mean = zeros.iter().sum::<f64>() / zeros.len() as f64;
+            finer.push(format!("K ≈ {mean:.3} for {preset}"));
+        }
+        if !finer.is_empty() {
+            let _ = write!(
+                s,
+                "The zero crossings say what a finer grid would find: {} on average over the roads. ",
+                finer.join(" and ")
+            );
+        }
+        s.push_str(
+            "Measured on the ground instead of in the (s, e) plane, the best K would move (ground-area column of \
+             the summary table): the paper's values are reproduced with the (s, e) convention, which supports DESIGN's \
+             reading of its −5 m².\n\n",
+        );
+    } else {
+        s.push_str(
+            "Where our value differs from the paper's, the candidates are: the roads of the family (the paper gives neither \
+             its curvatures nor its straights or widths, and the balance point depends on the curvature and on how much of \
+             the trailer's settling after the turn lies within the horizon), the grid (the paper's step is not stated; a \
+             zero crossing near the middle of two grid values can be resolved either way), and the area measure (the \
+             ground-area column shows where the other convention would put K).\n\n",
+        );
+    }
 
     // ------------------------------------------------------------------ roundabout & obstacles
     for (title, run, about, paper_time) in [
@@ -1066,19 +1113,27 @@ fn sensitivity_text(d: &ReportData) -> String {
             }
         }
     }
+    let clearance = d
+        .uturn
+        .iter()
+        .map(|r| r.outcome.metrics.min_clearance_road)
+        .fold(f64::INFINITY, f64::min);
+    let margin = d.uturn.first().map_or(0.0, |r| r.problem.margin);
+    let base_w = d
+        .uturn
+        .first()
+        .map_or(f64::NAN, |r| r.problem.road.left_width(0.0));
     let _ = writeln!(
         s,
-        "- **Road width.** At ±{w} m the road edge becomes a constraint for {}; {} {} unchanged. At ±10 m no \
-         body comes within {:.1} m of an edge in any of the five plans, so every wider road gives the same plans. \
-         The paper's j1 reaches 8.34 m and its j2 7.83 m, so its road cannot have been much narrower than ours on \
-         either side: an unconstrained lane is consistent with its numbers.",
+        "- **Road width.** At ±{w} m the road edge becomes a constraint for {}; {} {} unchanged. At ±{base_w} m no \
+         body comes within {clearance:.2} m of an edge in any of the five plans (the planner keeps a {margin} m margin), \
+         so every lane wider than about ±{:.1} m gives the same plans. The paper's j1 reaches 8.34 m to the left (the \
+         inside) and its j2 7.83 m to the right, so its lane left at least that much room on each side: an \
+         unconstrained lane is consistent with its numbers.",
         if capped.is_empty() { "none of j1–j3".to_string() } else { capped.join(" and ") },
         if free.is_empty() { "none".to_string() } else { free.join(", ") },
         if free.len() == 1 { "is" } else { "are" },
-        d.uturn
-            .iter()
-            .map(|r| r.outcome.metrics.min_clearance_road)
-            .fold(f64::INFINITY, f64::min)
+        base_w - clearance + margin
     );
     let (l, r, a) = shift(V_DS);
     let _ = writeln!(
