@@ -837,8 +837,18 @@ fn too_narrow_lane_is_diagnosed_and_the_widened_lane_fits() {
     let len = 50.0 + 25.0 * FRAC_PI_2;
     let plan = |w: f64| {
         let net = dir.join(format!("turn{w:.3}.xodr"));
-        std::fs::write(&net, doc(&road("1", len, &geo, &[("driving", w)], &[("driving", w)], "")))
-            .unwrap();
+        std::fs::write(
+            &net,
+            doc(&road(
+                "1",
+                len,
+                &geo,
+                &[("driving", w)],
+                &[("driving", w)],
+                "",
+            )),
+        )
+        .unwrap();
         let mut sc = xodr_scenario(&net.display().to_string(), &["1:-1"]);
         sc.vehicle.preset = Some("cebon-17m".into());
         sc.planner.k = 0.40;
@@ -863,7 +873,11 @@ fn too_narrow_lane_is_diagnosed_and_the_widened_lane_fits() {
         .map(|d| d.violation)
         .fold(0.0, f64::max);
     println!("narrow: {} {:?}", narrow.status, narrow.diagnosis);
-    assert!(need > 0.1, "the swept path exceeds the lane: {:?}", narrow.diagnosis);
+    assert!(
+        need > 0.1,
+        "the swept path exceeds the lane: {:?}",
+        narrow.diagnosis
+    );
     let wide = plan(3.5 + 2.0 * (need + 0.1));
     assert_eq!(wide.status, "optimal", "{:?}", wide.diagnosis);
     assert!(wide.verified);

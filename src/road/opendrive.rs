@@ -140,10 +140,13 @@ pub struct RouteRoad {
 /// Builds a planner road from a route's lane-centre samples. Errors when the route has fewer
 /// than two distinct samples or non-finite values.
 pub fn road_from_route(route: &RouteLine, opts: &FitOptions) -> Result<RouteRoad> {
-    if !(opts.tolerance.is_finite() && opts.tolerance > 0.0)
-        || !(opts.max_piece.is_finite() && opts.max_piece > 0.0)
-        || !(opts.inner_limit > 0.0 && opts.inner_limit < 1.0)
-    {
+    let valid = opts.tolerance.is_finite()
+        && opts.tolerance > 0.0
+        && opts.max_piece.is_finite()
+        && opts.max_piece > 0.0
+        && opts.inner_limit > 0.0
+        && opts.inner_limit < 1.0;
+    if !valid {
         return Err(Error::invalid(
             "route",
             format!(
