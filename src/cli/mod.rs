@@ -2,8 +2,11 @@
 
 mod bench;
 mod check;
+mod compare;
 mod plan;
+mod report;
 mod scenarios;
+mod tune_k;
 mod xodr;
 
 use anyhow::{anyhow, Context, Result};
@@ -39,6 +42,16 @@ enum Command {
     /// Benchmark solve times (median and worst of several runs after a warm-up), the time
     /// split, and the scaling with the horizon.
     Bench(bench::BenchArgs),
+    /// Run all five objectives on a scenario in parallel: DIR/j1 .. DIR/j5 (plan outputs),
+    /// DIR/table.md, DIR/table.csv, DIR/comparison.svg.
+    Compare(compare::CompareArgs),
+    /// The paper's discrete search for the K of weighted-centering over a set of roads
+    /// (default: the built-in uturn-family).
+    #[command(name = "tune-k")]
+    TuneK(tune_k::TuneKArgs),
+    /// Regenerate docs/RESULTS.md and its figures (comparison, K search, roundabout,
+    /// obstacles).
+    Report(report::ReportArgs),
     /// List or export the built-in scenarios.
     Scenarios {
         #[command(subcommand)]
@@ -98,6 +111,10 @@ pub struct PlanArgs {
     /// Print only errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// When no plan satisfies every constraint, write the least-violation plan anyway, as
+    /// DIR/violating_path.csv (the status stays non-optimal and the exit code non-zero).
+    #[arg(long)]
+    pub allow_violation: bool,
 }
 
 impl ScenarioArgs {
@@ -229,11 +246,15 @@ pub fn main() -> i32 {
         scenario: ScenarioArgs::default(),
         out: PathBuf::from("out"),
         quiet: false,
+        allow_violation: false,
     }));
     let result = match command {
         Command::Plan(a) => plan::run(&a),
         Command::Check(a) => check::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Compare(a) => compare::run(&a),
+        Command::TuneK(a) => tune_k::run(&a),
+        Command::Report(a) => report::run(&a),
         Command::Scenarios { action } => scenarios::run(&action).map(|_| 0),
         Command::Xodr { action } => xodr::run(&action).map(|_| 0),
     };
@@ -249,7 +270,11 @@ pub fn main() -> i32 {
 fn format_error(e: &anyhow::Error) -> String {
     let mut s = e.to_string();
     for cause in e.chain().skip(1) {
-        s.push_str(&format!(": {cause}"));
+        // Some errors already quote their cause (the library's I/O errors do).
+        let c = cause.to_string();
+        if !s.contains(&c) {
+            s.push_str(&format!(": {c}"));
+        }
     }
     s
 }
