@@ -5,17 +5,18 @@
 //! cargo run --release --example odr_routes -- [--out DIR] [--figures DIR] examples/odr_*.toml
 //! ```
 //!
-//! Each scenario's `path.csv`, `report.json`, `plan.svg` and `profiles.svg` go to
-//! `DIR/NAME/` (default `out/odr`); with `--figures`, `plan.svg` is also copied to
+//! Each scenario's `report.json`, `plan.svg`, `profiles.svg` and its plan go to `DIR/NAME/`
+//! (default `out/odr`): `path.csv` when verified, else `violating_path.csv` (as `tractrix
+//! plan --allow-violation`); with `--figures`, `plan.svg` is also copied to
 //! `FIGURES/NAME.svg`.
 //!
-//! This is `tractrix plan` with one difference: the SQP's exact-penalty weight is capped at
-//! 1e4 instead of 1e9. On an infeasible problem (a lane narrower than the swept path) every
-//! elastic corridor row is active, its multiplier equals the weight, so the SQP's
-//! multiplier-driven update quadruples the weight at every iteration until the QPs become
-//! ill-conditioned and fail; with the cap the SQP ends at the least-violation plan and
-//! reports `infeasible` with its diagnosis. Feasible plans never raise the weight near the
-//! cap, so for them the result is the same as `tractrix plan`'s.
+//! This is `tractrix plan --allow-violation` with one difference: the SQP's exact-penalty
+//! weight is capped at `pipeline::ELASTIC_PENALTY` from the start. On an infeasible problem
+//! (a lane narrower than the swept path) every elastic corridor row is active and its
+//! multiplier equals the weight, so the uncapped weight quadruples at every iteration until
+//! the QPs fail; `tractrix plan` then spends its iteration limit before `pipeline::run_with`
+//! re-solves with that cap. Starting with the cap gives the re-solve's verdict directly.
+//! Feasible plans never raise the weight near the cap, so for them the result is the same.
 
 use std::path::{Path, PathBuf};
 use tractrix::figures::{plan_figure, profiles_figure};
@@ -67,13 +68,19 @@ fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn st
         eprintln!("{name}: {n}");
     }
     let settings = Settings {
-        max_penalty: 1e4,
+        max_penalty: pipeline::ELASTIC_PENALTY,
         ..Settings::default()
     };
     let o = pipeline::run(&problem, &settings);
     let dir = out.join(&name);
     std::fs::create_dir_all(&dir)?;
-    std::fs::write(dir.join("path.csv"), path_csv(&o.plan))?;
+    let (keep, stale) = if o.verified {
+        ("path.csv", "violating_path.csv")
+    } else {
+        ("violating_path.csv", "path.csv")
+    };
+    std::fs::write(dir.join(keep), path_csv(&o.plan))?;
+    let _ = std::fs::remove_file(dir.join(stale));
     std::fs::write(
         dir.join("report.json"),
         Report::new(&name, &problem, &o).to_json(),

@@ -855,10 +855,11 @@ fn too_narrow_lane_is_diagnosed_and_the_widened_lane_fits() {
         sc.planner.ds = 0.5;
         sc.road.edges = Some("lane".into());
         let problem = sc.problem().unwrap();
-        // The SQP's exact-penalty weight capped as in examples/odr_routes.rs (see
-        // docs/OPENDRIVE.md: without the cap an infeasible problem drives it to 1e9).
+        // The SQP's exact-penalty weight capped from the start, as in examples/odr_routes.rs
+        // (see docs/OPENDRIVE.md; `pipeline::run` would first run uncapped to its iteration
+        // limit and then re-solve with this cap).
         let settings = Settings {
-            max_penalty: 1e4,
+            max_penalty: tractrix::pipeline::ELASTIC_PENALTY,
             ..Settings::default()
         };
         pipeline::run(&problem, &settings)
@@ -881,5 +882,65 @@ fn too_narrow_lane_is_diagnosed_and_the_widened_lane_fits() {
     let wide = plan(3.5 + 2.0 * (need + 0.1));
     assert_eq!(wide.status, "optimal", "{:?}", wide.diagnosis);
     assert!(wide.verified);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A second lane starts at a lane section: the carriageway's right width steps from 1.75 to
+/// 5.25 m. The width becomes a ramp of slope 1 inside the new area, every width stays
+/// Lipschitz (which the independent check relies on), and the plan verifies.
+#[test]
+fn width_step_becomes_a_ramp_and_the_plan_verifies() {
+    let dir = scratch("ramp");
+    let sec = |s: f64, right: &str| {
+        format!(
+            r#"<laneSection s="{s}"><center><lane id="0" type="none"/></center><right>{right}</right></laneSection>"#
+        )
+    };
+    let l1 = lane(
+        -1,
+        "driving",
+        &width(3.5),
+        r#"<predecessor id="-1"/><successor id="-1"/>"#,
+    );
+    let l2 = lane(-2, "driving", &width(3.5), "");
+    let xml = doc(&format!(
+        r#"<road id="A" length="120" junction="-1"><planView><geometry s="0" x="0" y="0" hdg="0" length="120"><line/></geometry></planView>
+<lanes>{}{}</lanes></road>"#,
+        sec(0.0, &l1),
+        sec(60.0, &format!("{l1}{l2}"))
+    ));
+    let net = dir.join("ramp.xodr");
+    std::fs::write(&net, xml).unwrap();
+    let mut sc = xodr_scenario(&net.display().to_string(), &["A:-1"]);
+    sc.vehicle.preset = Some("cebon-17m".into());
+    sc.planner.k = 0.40;
+    let x = sc.xodr_road().unwrap();
+    let r = &x.fit.road;
+    assert_eq!(x.fit.ramped.len(), 1, "{:?}", x.fit.ramped);
+    assert_eq!(x.fit.ramped[0].side, EdgeSide::Right);
+    assert!(
+        (x.fit.ramped[0].max_cut - 3.5).abs() < 0.3,
+        "{:?}",
+        x.fit.ramped
+    );
+    for j in 0..1200 {
+        let s = j as f64 * 0.1;
+        let (a, b) = (r.right_width(s), r.right_width(s + 0.1));
+        assert!(
+            (b - a).abs() <= 0.1 * (1.0 + 1e-9),
+            "slope at s {s}: {a} -> {b}"
+        );
+        // never wider than the file's drivable area
+        let want = if s + 0.1 < 60.0 { 1.75 } else { 5.25 };
+        assert!(
+            b <= want + 1e-9 && (s + 0.1 < 63.6 || (b - want).abs() < 1e-9),
+            "s {s}: {b}"
+        );
+        assert!((r.left_width(s) - 1.75).abs() < 1e-9);
+    }
+    let problem = sc.problem().unwrap();
+    let out = pipeline::run(&problem, &Settings::default());
+    assert_eq!(out.status, "optimal", "{:?}", out.diagnosis);
+    assert!(out.verified, "{:?}", out.check.summary());
     let _ = std::fs::remove_dir_all(&dir);
 }

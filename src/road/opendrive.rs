@@ -41,6 +41,17 @@
 //! corner with a wide drivable area (`edges = "road"` on Town07's R 4.5 m corner) can break
 //! that, so the inner width is clipped to `FitOptions::inner_limit / |kappa|` (0.9 / |kappa|);
 //! every clipped stretch is listed in [`RouteRoad::clipped`].
+//!
+//! # Width steps
+//!
+//! The drivable area can change abruptly: a lane starts or ends at a lane-section or road
+//! boundary (the ring entry of a roundabout), or a lane's width steps between two roads. A
+//! width table with such a step is discontinuous, which the planner's corridor only
+//! approximates and the independent check (which bounds the clearance between its samples
+//! with the widths' largest slope) cannot handle. So each width is replaced by its lower
+//! envelope of slope [`FitOptions::max_width_slope`] (1: a lane that opens is usable after
+//! as many metres as it is wide); the narrowed stretches are listed in
+//! [`RouteRoad::ramped`].
 
 use super::{ReferenceLine, Road, Segment, Widths};
 use crate::error::{Error, Result};
@@ -55,6 +66,9 @@ pub struct FitOptions {
     pub max_piece: f64,
     /// Largest `|kappa| * inner width` kept; wider inner widths are clipped.
     pub inner_limit: f64,
+    /// Largest slope `|dw/ds|` of a width; steeper changes (a lane that starts or ends, a
+    /// width that steps between roads) become ramps inside the drivable area.
+    pub max_width_slope: f64,
 }
 
 impl Default for FitOptions {
@@ -63,6 +77,7 @@ impl Default for FitOptions {
             tolerance: 1e-3,
             max_piece: 50.0,
             inner_limit: 0.9,
+            max_width_slope: 1.0,
         }
     }
 }
@@ -135,6 +150,9 @@ pub struct RouteRoad {
     pub smoothed: Vec<Smoothed>,
     /// Stretches where an inner width was clipped.
     pub clipped: Vec<Clipped>,
+    /// Stretches where a width was narrowed to keep its slope within
+    /// [`FitOptions::max_width_slope`] (next to steps of the drivable area).
+    pub ramped: Vec<Clipped>,
 }
 
 /// Builds a planner road from a route's lane-centre samples. Errors when the route has fewer
@@ -145,7 +163,9 @@ pub fn road_from_route(route: &RouteLine, opts: &FitOptions) -> Result<RouteRoad
         && opts.max_piece.is_finite()
         && opts.max_piece > 0.0
         && opts.inner_limit > 0.0
-        && opts.inner_limit < 1.0;
+        && opts.inner_limit < 1.0
+        && opts.max_width_slope.is_finite()
+        && opts.max_width_slope > 0.0;
     if !valid {
         return Err(Error::invalid(
             "route",
@@ -394,6 +414,11 @@ pub fn road_from_route(route: &RouteLine, opts: &FitOptions) -> Result<RouteRoad
         st_r.push(rw);
     }
     clipped.sort_by(|a, b| a.s_start.total_cmp(&b.s_start));
+    let mut ramped = Vec::new();
+    for (side, w) in [(EdgeSide::Left, &mut st_l), (EdgeSide::Right, &mut st_r)] {
+        ramped.extend(limit_slope(&st_s, w, opts.max_width_slope, side));
+    }
+    ramped.sort_by(|a, b| a.s_start.total_cmp(&b.s_start));
     let (st_s, st_l, st_r) = thin(&st_s, &st_l, &st_r, opts.tolerance);
 
     let smoothed = defects
@@ -425,7 +450,42 @@ pub fn road_from_route(route: &RouteLine, opts: &FitOptions) -> Result<RouteRoad
         max_offset,
         smoothed,
         clipped,
+        ramped,
     })
+}
+
+/// Replaces `w` by the largest function below it whose slope stays within `slope` (its lower
+/// Lipschitz envelope, by a forward and a backward pass over the stations): a step up in the
+/// drivable area starts to widen at the step, a step down narrows before it. Returns the
+/// stretches where width was removed.
+fn limit_slope(s: &[f64], w: &mut [f64], slope: f64, side: EdgeSide) -> Vec<Clipped> {
+    let orig = w.to_vec();
+    for j in 1..w.len() {
+        w[j] = w[j].min(w[j - 1] + slope * (s[j] - s[j - 1]));
+    }
+    for j in (0..w.len().saturating_sub(1)).rev() {
+        w[j] = w[j].min(w[j + 1] + slope * (s[j + 1] - s[j]));
+    }
+    let mut out: Vec<Clipped> = Vec::new();
+    for j in 0..w.len() {
+        let cut = orig[j] - w[j];
+        if cut <= 1e-9 {
+            continue;
+        }
+        match out.last_mut() {
+            Some(c) if s[j] - c.s_end <= 1.0 => {
+                c.s_end = s[j];
+                c.max_cut = c.max_cut.max(cut);
+            }
+            _ => out.push(Clipped {
+                side,
+                s_start: s[j],
+                s_end: s[j],
+                max_cut: cut,
+            }),
+        }
+    }
+    out
 }
 
 /// Shortest distance between pose targets kept for the fit, m: shorter pieces would need

@@ -94,6 +94,19 @@ impl XodrRoad {
                     .join(", ")
             ));
         }
+        if !f.ramped.is_empty() {
+            out.push(format!(
+                "{} step(s) of the drivable area made ramps of slope 1 (largest cut {:.2} m), e.g. at s = {}",
+                f.ramped.len(),
+                f.ramped.iter().map(|c| c.max_cut).fold(0.0, f64::max),
+                f.ramped
+                    .iter()
+                    .take(4)
+                    .map(|c| format!("{:.1} {}", c.s_start, c.side.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
         for c in &f.clipped {
             out.push(format!(
                 "clipped the {} width (inside of a curve) over s = {:.1} .. {:.1} m by up to {:.2} m (|curvature| * width <= 0.9)",
