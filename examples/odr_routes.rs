@@ -10,13 +10,8 @@
 //! plan --allow-violation`); with `--figures`, `plan.svg` is also copied to
 //! `FIGURES/NAME.svg`.
 //!
-//! This is `tractrix plan --allow-violation` with one difference: the SQP's exact-penalty
-//! weight is capped at `pipeline::ELASTIC_PENALTY` from the start. On an infeasible problem
-//! (a lane narrower than the swept path) every elastic corridor row is active and its
-//! multiplier equals the weight, so the uncapped weight quadruples at every iteration until
-//! the QPs fail; `tractrix plan` then spends its iteration limit before `pipeline::run_with`
-//! re-solves with that cap. Starting with the cap gives the re-solve's verdict directly.
-//! Feasible plans never raise the weight near the cap, so for them the result is the same.
+//! This is `tractrix plan --allow-violation` on each file, with one table row per scenario in
+//! the format of `docs/OPENDRIVE.md`.
 
 use std::path::{Path, PathBuf};
 use tractrix::figures::{plan_figure, profiles_figure};
@@ -41,8 +36,8 @@ fn main() {
         eprintln!("usage: odr_routes [--out DIR] [--figures DIR] SCENARIO.toml ...");
         std::process::exit(2);
     }
-    println!("| scenario | route | vehicle | edges | status | verified | max left / right (m) | solve (s) | must be wider (left / right, m) |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| scenario | route | length | vehicle | edges | status | verified | max left / right (m) | SQP it | solve (s) | must be wider, left / right (m) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     let mut failed = false;
     for f in &files {
         if let Err(e) = run(f, &out, figures.as_deref()) {
@@ -67,11 +62,7 @@ fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn st
     for n in x.notes() {
         eprintln!("{name}: {n}");
     }
-    let settings = Settings {
-        max_penalty: pipeline::ELASTIC_PENALTY,
-        ..Settings::default()
-    };
-    let o = pipeline::run(&problem, &settings);
+    let o = pipeline::run(&problem, &Settings::default());
     let dir = out.join(&name);
     std::fs::create_dir_all(&dir)?;
     let (keep, stale) = if o.verified {
@@ -109,14 +100,19 @@ fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn st
     };
     let r = &sc.road;
     println!(
-        "| {name} | {} | {} | {} | {} | {} | {:.2} / {:.2} | {:.1} | {wider} |",
+        "| {name} | {}{} | {:.0} m | {} | {} | {} | {} | {:.2} / {:.2} | {} | {:.1} | {wider} |",
         r.route.clone().unwrap_or_default().join(" "),
+        r.start_s
+            .map(|s| format!(" (from s {s:.0})"))
+            .unwrap_or_default(),
+        problem.n as f64 * problem.ds,
         sc.vehicle.preset.clone().unwrap_or_default(),
         r.edges.clone().unwrap_or_else(|| "carriageway".into()),
         o.status,
-        o.verified,
+        if o.verified { "yes" } else { "no" },
         o.metrics.max_left,
         o.metrics.max_right,
+        o.solution.iterations,
         o.solution.solve_time_s,
     );
     for d in &o.diagnosis {

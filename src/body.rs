@@ -14,7 +14,7 @@ use crate::vehicle::{trailer_pose, Body, Pose, Vehicle};
 /// How far a local projection may wander from its hint, m. Larger than any error of the hint
 /// (the distance along a body to its reference point differs from the distance along the road
 /// by much less than this), smaller than the gap between passes of a self-overlapping road.
-pub const PROJECTION_TRAVEL: f64 = 12.0;
+pub const PROJECTION_TRAVEL: f64 = 25.0;
 
 /// A point fixed to one body: `a` metres ahead of the body's reference point along its axis
 /// and `b` metres to its left.

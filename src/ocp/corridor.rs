@@ -60,7 +60,14 @@ pub struct Corridor {
     /// Per-obstacle summary.
     pub obstacles: Vec<ObstacleInfo>,
     margin: f64,
+    /// Per block of [`BLOCK`] grid points: the smallest upper and the largest lower bound,
+    /// for range queries.
+    block_upper: Vec<f64>,
+    block_lower: Vec<f64>,
 }
+
+/// Grid points per block of the range-query summary.
+const BLOCK: usize = 64;
 
 /// Grid step of the corridor, m.
 const GRID: f64 = 0.05;
@@ -208,7 +215,17 @@ impl Corridor {
         for l in lower.iter_mut() {
             *l += margin;
         }
+        let block_upper = upper
+            .chunks(BLOCK)
+            .map(|c| c.iter().copied().fold(f64::INFINITY, f64::min))
+            .collect();
+        let block_lower = lower
+            .chunks(BLOCK)
+            .map(|c| c.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+            .collect();
         Corridor {
+            block_upper,
+            block_lower,
             s_lo,
             h: GRID,
             upper,
@@ -237,6 +254,35 @@ impl Corridor {
             lower_slope: slope(&self.lower),
             upper_slope: slope(&self.upper),
         }
+    }
+
+    /// The largest lower bound and the smallest upper bound over `[s_a, s_b]` (`s_a <= s_b`):
+    /// every point whose foot point lies in that range has at least this much room.
+    pub fn range(&self, s_a: f64, s_b: f64) -> (f64, f64) {
+        let last = self.upper.len() - 1;
+        let cell = |s: f64, up: bool| {
+            let x = ((s - self.s_lo) / self.h).clamp(0.0, last as f64);
+            if up {
+                (x.ceil() as usize).min(last)
+            } else {
+                x.floor() as usize
+            }
+        };
+        let (a, b) = (cell(s_a, false), cell(s_b, true));
+        let (mut lo, mut up) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut j = a;
+        while j <= b {
+            if j % BLOCK == 0 && j + BLOCK - 1 <= b {
+                lo = lo.max(self.block_lower[j / BLOCK]);
+                up = up.min(self.block_upper[j / BLOCK]);
+                j += BLOCK;
+            } else {
+                lo = lo.max(self.lower[j]);
+                up = up.min(self.upper[j]);
+                j += 1;
+            }
+        }
+        (lo, up)
     }
 
     /// The obstacle (index) that sets the (lower, upper) bound at `s`, if any.

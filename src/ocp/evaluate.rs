@@ -5,6 +5,7 @@
 use super::{Corridor, Objective, Problem};
 use crate::body::{BodyPoint, VehicleFrame, TRAILER_AXLE};
 use crate::model::{Model, State, StepJacobian};
+use crate::vehicle::Body;
 
 /// One body point at one sample.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -23,6 +24,11 @@ pub struct PointRecord {
     pub grad_upper: [f64; 3],
     /// Gradient of the lower-bound constraint `lower(s) - e`.
     pub grad_lower: [f64; 3],
+    /// False when the point was not projected because its whole neighbourhood is proved to
+    /// lie farther than the evaluator's skip distance from both bounds: then `e` and `s` are
+    /// those of the neighbourhood's centre, `lower` / `upper` the tightest bounds over the
+    /// range of foot points it can have, the gradients are zero, and the violation is 0.
+    pub exact: bool,
 }
 
 impl PointRecord {
@@ -57,6 +63,8 @@ pub struct Evaluation {
     pub violation_max: f64,
     /// False when some point could not be projected (the iterate left the road's frame).
     pub valid: bool,
+    /// Scratch: per point group of the current sample, whether it is far from the bounds.
+    far_groups: Vec<Option<[f64; 4]>>,
 }
 
 impl Evaluation {
@@ -76,17 +84,117 @@ pub struct Evaluator<'a> {
     /// Body points (constraints and j5).
     pub points: Vec<BodyPoint>,
     model: Model,
+    /// Groups of nearby body points (see [`Evaluator::skipping_far_points`]).
+    groups: Vec<PointGroup>,
+    /// Group of each body point.
+    group_of: Vec<usize>,
+    /// Points of a group farther than this from both corridor bounds are not projected.
+    skip_distance: Option<f64>,
+    /// Largest |curvature| of the reference line.
+    kappa_max: f64,
 }
+
+/// Body points within `radius` of a centre point fixed to the same body: the signed lateral
+/// offset is 1-Lipschitz, so one projection of the centre bounds the offsets of all of them.
+#[derive(Debug, Clone, Copy)]
+struct PointGroup {
+    centre: BodyPoint,
+    radius: f64,
+}
+
+/// Longest stretch of a body side that one group covers, m: short enough that most groups of
+/// a vehicle centred in a wide lane are far from both edges, long enough that a group saves
+/// several projections.
+const GROUP_LENGTH: f64 = 4.0;
 
 impl<'a> Evaluator<'a> {
     /// An evaluator for `problem`.
     pub fn new(problem: &'a Problem) -> Evaluator<'a> {
+        let points = problem.body_points();
+        let (groups, group_of) = point_groups(problem, &points);
         Evaluator {
             problem,
             corridor: Corridor::new(problem),
-            points: problem.body_points(),
+            points,
             model: problem.model(),
+            groups,
+            group_of,
+            skip_distance: None,
+            kappa_max: problem.road.line.max_abs_kappa(),
         }
+    }
+
+    /// Leaves out the exact projection of body points that are provably farther than
+    /// `distance` from both corridor bounds (their records have `exact == false`). The SQP
+    /// gives such points no QP row anyway (its activation distance), so the iterates are
+    /// the same, found with a fraction of the projections when the vehicle is far from the
+    /// edges. Not used for j5, whose objective needs every side point's offset.
+    pub fn skipping_far_points(mut self, distance: f64) -> Self {
+        let j5 = self.problem.objective == Objective::MaxSideDeviation;
+        self.skip_distance = (!j5 && distance.is_finite() && distance >= 0.0).then_some(distance);
+        self
+    }
+
+    /// The exact record of body point `p` at the sample of `fr`; `None` when the point cannot
+    /// be projected.
+    fn exact_record(&self, fr: &VehicleFrame, p: usize) -> Option<PointRecord> {
+        let (pr, g, gs) = fr.lateral_full(&self.problem.road.line, &self.points[p], None)?;
+        let b = self.corridor.bounds(pr.s);
+        let mut gu = [0.0; 3];
+        let mut gl = [0.0; 3];
+        for c in 0..3 {
+            gu[c] = g[c] - b.upper_slope * gs[c];
+            gl[c] = b.lower_slope * gs[c] - g[c];
+        }
+        Some(PointRecord {
+            s: pr.s,
+            e: pr.e,
+            grad: g,
+            lower: b.lower,
+            upper: b.upper,
+            grad_upper: gu,
+            grad_lower: gl,
+            exact: true,
+        })
+    }
+
+    /// Replaces the record `points[idx]` of an evaluated iterate by its exact value when it was
+    /// left out as far from the bounds (a QP row is wanted for it after all: the trial step
+    /// moved it across a bound, or a second-order correction needs its value).
+    pub fn refine(&self, ev: &mut Evaluation, idx: usize) {
+        let np = self.points.len();
+        if ev.points.get(idx).is_none_or(|r| r.exact) || np == 0 {
+            return;
+        }
+        let i = idx / np + 1;
+        let fr = VehicleFrame::new(
+            &self.problem.road.line,
+            &self.problem.vehicle,
+            self.problem.s(i),
+            &ev.states[i],
+        );
+        // The neighbourhood of the point was projectable, so the point is too, except in a
+        // degenerate frame; then the approximate record (no violation) stays.
+        if let Some(rec) = self.exact_record(&fr, idx % np) {
+            ev.points[idx] = rec;
+        }
+    }
+
+    /// For each group at sample state `fr`: `Some((s, e, lower, upper))` of its centre when
+    /// all its points are far from both bounds.
+    fn far_group(&self, fr: &VehicleFrame, g: &PointGroup, skip: f64) -> Option<[f64; 4]> {
+        let line = &self.problem.road.line;
+        let (pr, _) = fr.lateral(line, &g.centre, None)?;
+        let reach = pr.e.abs() + g.radius;
+        if reach * self.kappa_max >= 0.9 {
+            return None;
+        }
+        // Foot points of the group's members lie within radius / (1 - reach kappa) of the
+        // centre's foot point along the line.
+        let ds = g.radius / (1.0 - reach * self.kappa_max);
+        let (lo, up) = self.corridor.range(pr.s - ds, pr.s + ds);
+        let far = pr.e + g.radius + skip <= up && pr.e - g.radius - skip >= lo;
+        far.then_some([pr.s, pr.e, lo, up])
     }
 
     /// Number of body points per sample.
@@ -128,6 +236,7 @@ impl<'a> Evaluator<'a> {
         ev.violation_sum = 0.0;
         ev.violation_max = 0.0;
         let np = self.points.len();
+        let mut far = std::mem::take(&mut ev.far_groups);
         for i in 0..=n {
             let s = pb.s(i);
             let fr = VehicleFrame::new(line, &pb.vehicle, s, &ev.states[i]);
@@ -145,45 +254,38 @@ impl<'a> Evaluator<'a> {
             if i == 0 {
                 continue;
             }
+            far.clear();
+            if let Some(skip) = self.skip_distance {
+                far.extend(self.groups.iter().map(|g| self.far_group(&fr, g, skip)));
+            }
             for p in 0..np {
-                let rec = match fr.lateral_full(line, &self.points[p], None) {
-                    Some((pr, g, gs)) => {
-                        let b = self.corridor.bounds(pr.s);
-                        let mut gu = [0.0; 3];
-                        let mut gl = [0.0; 3];
-                        for c in 0..3 {
-                            gu[c] = g[c] - b.upper_slope * gs[c];
-                            gl[c] = b.lower_slope * gs[c] - g[c];
-                        }
-                        PointRecord {
-                            s: pr.s,
-                            e: pr.e,
-                            grad: g,
-                            lower: b.lower,
-                            upper: b.upper,
-                            grad_upper: gu,
-                            grad_lower: gl,
-                        }
+                if let Some(Some([s, e, lower, upper])) = far.get(self.group_of[p]) {
+                    ev.points.push(PointRecord {
+                        s: *s,
+                        e: *e,
+                        lower: *lower,
+                        upper: *upper,
+                        exact: false,
+                        ..PointRecord::default()
+                    });
+                    continue;
+                }
+                let rec = self.exact_record(&fr, p).unwrap_or_else(|| {
+                    ev.valid = false;
+                    PointRecord {
+                        s: fr.hint(&self.points[p]),
+                        e: f64::NAN,
+                        exact: true,
+                        ..PointRecord::default()
                     }
-                    None => {
-                        ev.valid = false;
-                        PointRecord {
-                            s: fr.hint(&self.points[p]),
-                            e: f64::NAN,
-                            grad: [0.0; 3],
-                            lower: 0.0,
-                            upper: 0.0,
-                            grad_upper: [0.0; 3],
-                            grad_lower: [0.0; 3],
-                        }
-                    }
-                };
+                });
                 let v = rec.violation();
                 ev.violation_sum += v;
                 ev.violation_max = ev.violation_max.max(v);
                 ev.points.push(rec);
             }
         }
+        ev.far_groups = far;
         debug_assert_eq!(ev.points.len(), n * np);
         // J_kappa over i = 1..N-1.
         ev.j_kappa = kappas.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
@@ -223,4 +325,40 @@ impl<'a> Evaluator<'a> {
             }
         }
     }
+}
+
+/// Splits each body's points into groups along the body of at most [`GROUP_LENGTH`], each with
+/// the centre of its stretch of the body axis and the largest distance of a member from it.
+fn point_groups(problem: &Problem, points: &[BodyPoint]) -> (Vec<PointGroup>, Vec<usize>) {
+    let v = &problem.vehicle;
+    let mut groups = Vec::new();
+    let mut group_of = vec![0; points.len()];
+    for body in [Body::Tractor, Body::Trailer] {
+        let (r, f) = v.body_extent(body);
+        let m = ((f - r) / GROUP_LENGTH).ceil().max(1.0) as usize;
+        let len = (f - r) / m as f64;
+        let first = groups.len();
+        for k in 0..m {
+            groups.push(PointGroup {
+                centre: BodyPoint {
+                    body,
+                    a: r + (k as f64 + 0.5) * len,
+                    b: 0.0,
+                },
+                radius: 0.0,
+            });
+        }
+        for (p, pt) in points.iter().enumerate() {
+            if pt.body != body {
+                continue;
+            }
+            let k = (((pt.a - r) / len).floor().max(0.0) as usize).min(m - 1);
+            let g = &mut groups[first + k];
+            let d = (pt.a - g.centre.a).hypot(pt.b - g.centre.b);
+            // A little slack for the round-off of the projections.
+            g.radius = g.radius.max(d + 1e-9);
+            group_of[p] = first + k;
+        }
+    }
+    (groups, group_of)
 }

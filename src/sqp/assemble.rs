@@ -88,12 +88,27 @@ impl QpWorkspace {
             .any(|(t, &inc)| (t.e > t.upper && inc & 1 == 0) || (t.e < t.lower && inc & 2 == 0))
     }
 
+    /// Point records (indices into `Evaluation::points`) that have a corridor row in the last
+    /// QP.
+    pub(crate) fn corridor_points(&self) -> impl Iterator<Item = usize> + '_ {
+        self.corridor_meta.iter().map(|m| m.0)
+    }
+
     /// Largest multiplier of the elastic corridor rows in the last solution.
     pub(crate) fn max_corridor_dual(&self) -> f64 {
         self.corridor_rows
             .iter()
             .filter_map(|&r| self.sol.y.get(r))
             .fold(0.0, |a, &b| a.max(b))
+    }
+
+    /// Sum of the elastic slacks of the last solution: the corridor violation the QP's
+    /// linearisation predicts for its step.
+    pub(crate) fn slack_sum(&self) -> f64 {
+        self.sol
+            .x
+            .get(self.n_var_base..)
+            .map_or(0.0, |s| s.iter().map(|v| v.max(0.0)).sum())
     }
 
     pub(crate) fn last_qp_iterations(&self) -> u32 {

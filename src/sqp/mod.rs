@@ -13,9 +13,11 @@
 mod assemble;
 mod settings;
 mod solution;
+mod start;
 
 pub use settings::{IterationLog, Settings};
 pub use solution::{Solution, Status, Timing};
+pub use start::{initial_guess, tracking_guess};
 
 use crate::ocp::{Evaluation, Evaluator, Problem};
 use crate::qp::{QpBackend, QpStatus};
@@ -55,7 +57,7 @@ pub fn solve_from(
     kappas: Vec<f64>,
     t0: Instant,
 ) -> Solution {
-    let evaluator = Evaluator::new(problem);
+    let evaluator = Evaluator::new(problem).skipping_far_points(settings.activation_distance);
     let mut kappas = kappas;
     let mut ev = Evaluation::default();
     let mut trial = Evaluation::default();
@@ -66,6 +68,21 @@ pub fn solve_from(
     eval_time += te.elapsed().as_secs_f64();
     let mut ws = QpWorkspace::new(problem);
     let mut history = Vec::new();
+    if !ev.valid {
+        // The given start leaves the road's frame (on a curve tighter than the vehicle can
+        // follow, the trailer folds in beyond the centre of curvature): start instead from a
+        // closed-loop rollout that steers the tractor towards the outside of curves.
+        let te = Instant::now();
+        for (outside, on_road) in start::OUTSIDE_FRACTIONS {
+            let guess = tracking_guess(problem, outside, on_road);
+            evaluator.evaluate(&guess, true, &mut ev);
+            if ev.valid {
+                kappas = guess;
+                break;
+            }
+        }
+        eval_time += te.elapsed().as_secs_f64();
+    }
     if !ev.valid {
         return Solution::finish(ev, Status::InvalidStart, 0, 0, history, t0);
     }
@@ -80,8 +97,19 @@ pub fn solve_from(
     let mut qp_iterations = 0u64;
     let mut use_trial_rows = false;
     let mut missing_retries = 0;
+    let mut raised_at_slack: Option<f64> = None;
     for it in 1..=settings.max_iterations {
         iterations = it;
+        if use_trial_rows {
+            // Points the trial step pushed across a bound get rows; their records at the
+            // current iterate must be exact.
+            for idx in 0..trial.points.len() {
+                let t = &trial.points[idx];
+                if t.e > t.upper || t.e < t.lower {
+                    evaluator.refine(&mut ev, idx);
+                }
+            }
+        }
         let trial_rows = if use_trial_rows { Some(&trial) } else { None };
         let (qp_status, model_value) = ws.solve(
             problem, &evaluator, &ev, trial_rows, delta, mu, settings, backend,
@@ -97,9 +125,16 @@ pub fn solve_from(
             continue;
         }
         // Raise the penalty for the next iteration when a multiplier comes close to it (the
-        // slack of that row would otherwise be cheaper than satisfying it).
+        // slack of that row would otherwise be cheaper than satisfying it) — but only while
+        // raising pays: when the slacks of the linearisation did not shrink after the last
+        // raise, the violation is not a matter of price (the corridor is infeasible, locally
+        // at least) and a larger weight would only make the QPs ill-conditioned.
         let lambda = ws.max_corridor_dual();
-        let mu_next = if lambda > 0.5 * mu {
+        let slack = ws.slack_sum();
+        let raise_pays = slack <= settings.tol_violation
+            || raised_at_slack.is_none_or(|s0: f64| slack < 0.9 * s0);
+        let mu_next = if lambda > 0.5 * mu && raise_pays && mu < settings.max_penalty {
+            raised_at_slack = Some(slack);
             (2.0 * lambda).max(4.0 * mu).min(settings.max_penalty)
         } else {
             mu
@@ -112,12 +147,25 @@ pub fn solve_from(
         } else {
             settings.tol_reduction
         };
-        if pred <= tol * (1.0 + merit0.abs()) && ev.violation_max <= settings.tol_violation {
-            status = Status::Optimal;
-            history.push(settings::IterationLog::new(
-                it, &ev, 0.0, pred, 1.0, delta, true,
-            ));
-            break;
+        if pred <= tol * (1.0 + merit0.abs()) {
+            if ev.violation_max <= settings.tol_violation {
+                status = Status::Optimal;
+                history.push(settings::IterationLog::new(
+                    it, &ev, 0.0, pred, 1.0, delta, true,
+                ));
+                break;
+            }
+            if mu_next == mu && slack > settings.tol_violation {
+                // A stationary point of the exact-penalty merit that violates the corridor,
+                // and a larger weight does not reduce the linearised violation: the least
+                // violation this start reaches. Waiting for the trust region to collapse
+                // would only cost more QPs.
+                status = Status::Infeasible;
+                history.push(settings::IterationLog::new(
+                    it, &ev, 0.0, pred, 1.0, delta, true,
+                ));
+                break;
+            }
         }
         let mut trial_kappas = std::mem::take(&mut trial.kappas);
         ws.trial_kappas(problem, &kappas, &mut trial_kappas);
@@ -133,6 +181,9 @@ pub fn solve_from(
         if trial.valid && rho < settings.eta_accept && trial.violation_sum > ev.violation_sum {
             // The step was spoiled by the curvature of the corridor constraints: try a
             // second-order correction before shrinking the trust region.
+            for idx in ws.corridor_points() {
+                evaluator.refine(&mut trial, idx);
+            }
             let st = ws.solve_soc(&ev, &trial, backend);
             if matches!(st, QpStatus::Solved | QpStatus::AlmostSolved) {
                 let mut soc_kappas = std::mem::take(&mut soc.kappas);
@@ -199,21 +250,6 @@ pub fn solve_from(
         assemble_s: ws.assemble_time,
     };
     sol
-}
-
-/// A first iterate that satisfies the curvature and rate limits: the reference line's own
-/// curvature, followed as closely as the rate limit allows.
-pub fn initial_guess(problem: &Problem) -> Vec<f64> {
-    let v = &problem.vehicle;
-    let rate = v.max_curvature_rate * problem.ds;
-    let mut out = Vec::with_capacity(problem.n);
-    out.push(problem.kappa0);
-    for i in 1..problem.n {
-        let target = problem.road.line.kappa(problem.s(i) + 0.5 * problem.ds);
-        let prev = out[i - 1];
-        out.push(clamp_step(target, prev, rate, v.max_curvature));
-    }
-    out
 }
 
 /// `target` clamped into `[prev - rate, prev + rate] ∩ [-max, max]` (non-empty whenever
