@@ -451,6 +451,8 @@ struct Ctx<'a> {
     k_bound: f64,
     /// Lipschitz constant of the widths along a straight line (0 for constant widths).
     w_lip: f64,
+    /// `1 / min(1 - e kappa)` near the road: the most the foot point moves per metre.
+    inv_d_min: f64,
     /// Largest distance of a body point from the rear axle (for the heading tolerance).
     reach: f64,
     /// Poses between samples that may still be added.
@@ -491,6 +493,7 @@ impl<'a> Ctx<'a> {
                 }
             }
         }
+        let inv_d_min = 1.0 / d_min;
         let w_lip = match &road.widths {
             Widths::Constant { .. } => 0.0,
             Widths::Table { s, left, right } => {
@@ -518,6 +521,7 @@ impl<'a> Ctx<'a> {
             boxes,
             k_bound,
             w_lip,
+            inv_d_min,
             reach,
             budget: std::cell::Cell::new(
                 BISECTION_BUDGET_PER_INTERVAL.saturating_mul(intervals.max(1)),
@@ -800,13 +804,14 @@ impl<'a> Ctx<'a> {
         let h = (b.t - a.t) * len;
         let mut undecided = false;
         let mut lbs = [0.0; 2];
+        let w_lip = self.local_width_lipschitz(a.s, b.s, h);
         for side in 0..2 {
             let (fa, fb) = (a.f[side], b.f[side]);
             if !(fa.is_finite() && fb.is_finite()) {
                 lbs[side] = f64::NEG_INFINITY;
                 continue;
             }
-            let lb = interval_lower_bound(fa, fb, h, self.k_bound) - 0.5 * self.w_lip * h;
+            let lb = interval_lower_bound(fa, fb, h, self.k_bound) - 0.5 * w_lip * h;
             lbs[side] = lb;
             if lb < 0.0 && fa >= 0.0 && fb >= 0.0 {
                 undecided = true;
@@ -823,6 +828,35 @@ impl<'a> Ctx<'a> {
         for side in 0..2 {
             acc.lb[side] = acc.lb[side].min(lbs[side]);
         }
+    }
+
+    /// Lipschitz constant of the widths along the straight piece of length `h` between two
+    /// edge samples with foot points `sa` and `sb`: the foot points of the piece stay within
+    /// `h / d_min` of both, so only the width-table pieces over that range count (a ramp of
+    /// the drivable area far away does not loosen the bound here).
+    fn local_width_lipschitz(&self, sa: f64, sb: f64, h: f64) -> f64 {
+        let Widths::Table { s, left, right } = &self.road.widths else {
+            return 0.0;
+        };
+        if !(sa.is_finite() && sb.is_finite()) || s.len() < 2 {
+            return self.w_lip;
+        }
+        let reach = h * self.inv_d_min;
+        let (lo, hi) = (sa.max(sb) - reach, sa.min(sb) + reach);
+        // Pieces [s[j-1], s[j]] that overlap [lo, hi]; beyond the table the widths are constant.
+        let start = s.partition_point(|&x| x < lo).max(1);
+        let mut m: f64 = 0.0;
+        for j in start..s.len() {
+            if s[j - 1] > hi {
+                break;
+            }
+            let d = s[j] - s[j - 1];
+            if d > 0.0 {
+                m = m.max(((left[j] - left[j - 1]) / d).abs());
+                m = m.max(((right[j] - right[j - 1]) / d).abs());
+            }
+        }
+        m * self.inv_d_min
     }
 
     /// Projects one edge point and measures its clearances to both edges.

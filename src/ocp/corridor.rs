@@ -124,10 +124,17 @@ impl Corridor {
             upper.push(road.left_width(s));
             lower.push(-road.right_width(s));
         }
+        let w = (dilation / GRID).ceil() as usize;
+        if matches!(road.widths, crate::road::Widths::Table { .. }) && w > 0 {
+            // A width that varies can bend towards the vehicle between two body points (at
+            // the foot of a ramp it has a corner): bound each point by the narrowest width
+            // within one point spacing, so that the side between two points stays inside too.
+            upper = window_extreme(&upper, w, f64::min);
+            lower = window_extreme(&lower, w, f64::max);
+        }
         let mut upper_src = vec![None; n];
         let mut lower_src = vec![None; n];
         let mut infos = Vec::with_capacity(obstacles.len());
-        let w = (dilation / GRID).ceil() as usize;
         for (idx, ob) in obstacles.iter().enumerate() {
             let cols = obstacle_columns(road, &ob.polygon, s_lo, n);
             let Some((j_min, j_max)) = cols.iter().enumerate().fold(None, |acc, (j, c)| {
@@ -358,4 +365,17 @@ fn obstacle_columns(
     // Columns strictly inside but crossed by no edge sample (thin slivers) keep None; the
     // dilation covers them.
     cols
+}
+
+/// `out[j] = op` over `v[j - w ..= j + w]` (clipped to the ends).
+fn window_extreme(v: &[f64], w: usize, op: fn(f64, f64) -> f64) -> Vec<f64> {
+    (0..v.len())
+        .map(|j| {
+            v[j.saturating_sub(w)..=(j + w).min(v.len() - 1)]
+                .iter()
+                .copied()
+                .reduce(op)
+                .unwrap_or(v[j])
+        })
+        .collect()
 }

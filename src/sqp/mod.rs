@@ -57,7 +57,10 @@ pub fn solve_from(
     kappas: Vec<f64>,
     t0: Instant,
 ) -> Solution {
-    let evaluator = Evaluator::new(problem).skipping_far_points(settings.activation_distance);
+    let mut evaluator = Evaluator::new(problem);
+    if settings.skip_far_points {
+        evaluator = evaluator.skipping_far_points(settings.activation_distance);
+    }
     let mut kappas = kappas;
     let mut ev = Evaluation::default();
     let mut trial = Evaluation::default();

@@ -35,6 +35,9 @@ pub struct Settings {
     pub max_penalty: f64,
     /// A corridor row enters the QP when the point is closer than this to its bound, m.
     pub activation_distance: f64,
+    /// Leave out the projection of body points provably farther than the activation distance
+    /// from both corridor bounds (same iterates, fewer projections; off only to compare).
+    pub skip_far_points: bool,
     /// For L-infinity objectives, a point enters the epigraph when its |offset| is within
     /// this of the current maximum, m.
     pub epigraph_window: f64,
@@ -56,6 +59,7 @@ impl Default for Settings {
             penalty: 100.0,
             max_penalty: 1e9,
             activation_distance: 2.0,
+            skip_far_points: true,
             epigraph_window: 1.0,
         }
     }
