@@ -255,34 +255,31 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
             );
         }
     }
-    let lw = problem.road.left_width(0.0);
-    let rw = problem.road.right_width(0.0);
-    chart
-        .add_panel("tractor e_y [m]")
-        .add_series("e_y (rear axle)", &s, &ey, Style::line(TRACTOR, 1.8))
-        .add_ref_line(
-            lw,
-            "left edge",
-            Style::line(palette::DARK_GREY, 1.0).dashed(),
-        )
-        .add_ref_line(
-            -rw,
-            "right edge",
-            Style::line(palette::DARK_GREY, 1.0).dashed(),
-        );
-    chart
-        .add_panel("trailer e_y [m]")
-        .add_series("trailer axle offset", &s, &te, Style::line(TRAILER, 1.8))
-        .add_ref_line(
-            lw,
-            "left edge",
-            Style::line(palette::DARK_GREY, 1.0).dashed(),
-        )
-        .add_ref_line(
-            -rw,
-            "right edge",
-            Style::line(palette::DARK_GREY, 1.0).dashed(),
-        );
+    // The road edges: reference lines for constant widths, curves along s for tabulated
+    // ones (OpenDRIVE lanes), so that the edges drawn are those at each sample.
+    let edge = Style::line(palette::DARK_GREY, 1.0).dashed();
+    let constant = matches!(problem.road.widths, crate::road::Widths::Constant { .. });
+    let lw: Vec<f64> = s.iter().map(|&x| problem.road.left_width(x)).collect();
+    let rw: Vec<f64> = s.iter().map(|&x| -problem.road.right_width(x)).collect();
+    for (label, values) in [("tractor e_y [m]", &ey), ("trailer e_y [m]", &te)] {
+        let (name, color) = if label.starts_with("tractor") {
+            ("e_y (rear axle)", TRACTOR)
+        } else {
+            ("trailer axle offset", TRAILER)
+        };
+        let panel = chart
+            .add_panel(label)
+            .add_series(name, &s, values, Style::line(color, 1.8));
+        if constant {
+            panel
+                .add_ref_line(lw[0], "left edge", edge.clone())
+                .add_ref_line(rw[0], "right edge", edge.clone());
+        } else {
+            panel
+                .add_series("left edge", &s, &lw, edge.clone())
+                .add_series("right edge", &s, &rw, edge.clone());
+        }
+    }
     chart.add_panel("joint angle β [deg]").add_series(
         "β = θ1 − θ2",
         &s,

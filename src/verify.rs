@@ -813,7 +813,10 @@ impl<'a> Ctx<'a> {
             }
             let lb = interval_lower_bound(fa, fb, h, self.k_bound) - 0.5 * w_lip * h;
             lbs[side] = lb;
-            if lb < 0.0 && fa >= 0.0 && fb >= 0.0 {
+            // Refine until the bound holds, and also while it gives away more than half the
+            // sampled clearance: a loose positive bound here forces the motion check between
+            // samples to bisect far deeper (it needs clearance to cover the motion).
+            if fa >= 0.0 && fb >= 0.0 && (lb < 0.0 || lb < 0.5 * fa.min(fb)) {
                 undecided = true;
             }
         }
