@@ -1090,7 +1090,11 @@ fn sensitivity_text(d: &ReportData) -> String {
     );
     // Narrow road: which objectives reach the edge.
     let narrow = &d.variants[V_NARROW].1;
-    let w = narrow.road.left_width.min(narrow.road.right_width);
+    let w = narrow
+        .road
+        .left_width
+        .unwrap_or(f64::INFINITY)
+        .min(narrow.road.right_width.unwrap_or(f64::INFINITY));
     let mut capped = Vec::new();
     let mut free = Vec::new();
     for o in VARIANT_OBJECTIVES {
