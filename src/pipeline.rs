@@ -3,7 +3,7 @@
 
 use crate::ocp::{Corridor, Evaluation, Evaluator, ObstacleInfo, Problem};
 use crate::plan::Plan;
-use crate::qp::{ClarabelBackend, QpBackend};
+use crate::qp::{QpBackend, QpChoice};
 use crate::sqp::{self, Settings, Solution, Status};
 use crate::verify::{self, CheckReport};
 use crate::{metrics, metrics::Metrics};
@@ -52,9 +52,14 @@ pub struct Outcome {
     pub elastic_resolve: bool,
 }
 
-/// Plans with the reference backend.
+/// Plans with the default QP backend ([`QpChoice::default`]).
 pub fn run(problem: &Problem, settings: &Settings) -> Outcome {
-    run_with(problem, settings, &mut ClarabelBackend::default())
+    run_qp(problem, settings, QpChoice::default())
+}
+
+/// Plans with a fresh backend of the chosen kind.
+pub fn run_qp(problem: &Problem, settings: &Settings, qp: QpChoice) -> Outcome {
+    run_with(problem, settings, qp.backend().as_mut())
 }
 
 /// Largest penalty weight of the elastic re-solve, see [`run_with`].

@@ -6,10 +6,29 @@
 //! [`QpBackend`]; [`ClarabelBackend`] is the reference one.
 
 mod clarabel_backend;
+mod riccati;
 mod sparse;
 
 pub use clarabel_backend::ClarabelBackend;
+pub use riccati::RiccatiBackend;
 pub use sparse::{CscMatrix, TripletBuilder};
+
+/// Where the stage-wise blocks of an SQP subproblem sit among the QP's columns, for backends
+/// that exploit the structure (see [`RiccatiBackend`]). Columns are
+/// `[dz_1 .. dz_N (3 each) | dkappa_1 .. dkappa_{N-1} | t (optional) | slacks]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StageLayout {
+    /// Number of stages `N`; `dz_1 .. dz_N` occupy columns `0 .. 3N`.
+    pub stages: usize,
+    /// Column of `dkappa_1` (the curvature steps are contiguous).
+    pub kappa_offset: usize,
+    /// Column of the epigraph variable of the L-infinity objectives.
+    pub epigraph: Option<usize>,
+    /// Column of the first elastic slack (the slacks are the last columns).
+    pub slack_offset: usize,
+    /// Number of slack columns.
+    pub slacks: usize,
+}
 
 /// One QP, borrowed from the caller's workspace.
 #[derive(Debug, Clone, Copy)]
@@ -24,6 +43,8 @@ pub struct QpProblem<'a> {
     pub b: &'a [f64],
     /// Number of equality rows at the top of `a`.
     pub n_eq: usize,
+    /// The stage structure, when the QP comes from the SQP's assembly.
+    pub layout: Option<StageLayout>,
 }
 
 /// Outcome of a QP solve.
@@ -48,6 +69,42 @@ pub struct QpSolution {
     pub y: Vec<f64>,
     /// Interior-point (or other) iterations.
     pub iterations: u32,
+}
+
+/// The QP backends a plan can be run with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum QpChoice {
+    /// [`ClarabelBackend`], the general sparse reference.
+    #[default]
+    Clarabel,
+    /// [`RiccatiBackend`], the stage-wise interior-point method.
+    Riccati,
+}
+
+impl QpChoice {
+    /// Every choice, in the order of [`QpChoice::name`]'s documentation.
+    pub const ALL: [QpChoice; 2] = [QpChoice::Clarabel, QpChoice::Riccati];
+
+    /// `clarabel` or `riccati`.
+    pub fn name(self) -> &'static str {
+        match self {
+            QpChoice::Clarabel => "clarabel",
+            QpChoice::Riccati => "riccati",
+        }
+    }
+
+    /// The choice named `name` (see [`QpChoice::name`]).
+    pub fn parse(name: &str) -> Option<QpChoice> {
+        QpChoice::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// A fresh backend of this kind.
+    pub fn backend(self) -> Box<dyn QpBackend> {
+        match self {
+            QpChoice::Clarabel => Box::new(ClarabelBackend::default()),
+            QpChoice::Riccati => Box::new(RiccatiBackend::default()),
+        }
+    }
 }
 
 /// A QP solver.

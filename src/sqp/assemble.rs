@@ -5,7 +5,9 @@
 //! `dz_0 = 0` and `dkappa_0 = 0` are fixed by the initial condition.
 
 use crate::ocp::{Evaluation, Evaluator, Objective, Problem};
-use crate::qp::{CscMatrix, QpBackend, QpProblem, QpSolution, QpStatus, TripletBuilder};
+use crate::qp::{
+    CscMatrix, QpBackend, QpProblem, QpSolution, QpStatus, StageLayout, TripletBuilder,
+};
 use crate::sqp::{clamp_step, Settings};
 
 /// Buffers reused across SQP iterations.
@@ -341,6 +343,7 @@ impl QpWorkspace {
             a: &self.a,
             b: &self.b,
             n_eq,
+            layout: Some(self.layout()),
         };
         self.assemble_time += t_asm.elapsed().as_secs_f64();
         let tq = std::time::Instant::now();
@@ -389,12 +392,25 @@ impl QpWorkspace {
             a: &self.a,
             b: &self.b,
             n_eq: self.n_eq,
+            layout: Some(self.layout()),
         };
         let tq = std::time::Instant::now();
         let status = backend.solve(&qp, &mut self.sol);
         self.qp_time += tq.elapsed().as_secs_f64();
         self.last_iterations += self.sol.iterations;
         status
+    }
+
+    /// Where the blocks of the assembled QP's columns sit, for structure-exploiting backends.
+    fn layout(&self) -> StageLayout {
+        let n = self.n_stage;
+        StageLayout {
+            stages: n,
+            kappa_offset: 3 * n,
+            epigraph: (self.n_var_base > 4 * n - 1).then(|| self.ti()),
+            slack_offset: self.n_var_base,
+            slacks: self.p.n.saturating_sub(self.n_var_base),
+        }
     }
 
     fn push_in(&mut self, entries: &[(usize, f64)], rhs: f64, n_in: &mut usize) {

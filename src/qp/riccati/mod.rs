@@ -1,0 +1,478 @@
+//! A structure-exploiting QP backend: a Mehrotra predictor-corrector primal-dual
+//! interior-point method whose Newton systems are solved by a Riccati recursion over the
+//! SQP's stages, O(N) per iteration.
+//!
+//! The QP `minimise 1/2 x'Px + q'x  s.t.  E x = e,  G x <= h` is solved in the form
+//! `G x + s = h, s >= 0` with multipliers `y` (equalities) and `z >= 0` (inequalities), in
+//! Clarabel's sign convention `Px + q + E'y + G'z = 0`. Eliminating `ds` and `dz` from each
+//! Newton system leaves an equality-constrained QP with the Hessian `P + G' diag(z/s) G`,
+//! which is stage-wise: [`stages`] reads the stage structure from the matrices (guided by the
+//! [`StageLayout`](crate::qp::StageLayout) the assembly passes) and solves that QP by a
+//! backward Riccati recursion and a forward rollout. The residuals are computed on the sparse
+//! matrices themselves, so a structure misread would show up as a failure to converge, never
+//! as a wrong answer reported as solved.
+
+mod stages;
+
+use super::{CscMatrix, QpBackend, QpProblem, QpSolution, QpStatus};
+use stages::{Fault, Stages};
+
+/// The stage-wise interior-point backend. Its buffers are kept between solves, so repeated
+/// solves of same-sized QPs do not allocate.
+#[derive(Debug)]
+pub struct RiccatiBackend {
+    /// Interior-point iteration limit.
+    pub max_iter: u32,
+    /// Relative feasibility and gap tolerance.
+    pub tolerance: f64,
+    stages: Stages,
+    v: Vectors,
+    failure: Option<&'static str>,
+    trace: (f64, f64),
+}
+
+impl Default for RiccatiBackend {
+    fn default() -> Self {
+        RiccatiBackend {
+            max_iter: 100,
+            tolerance: 1e-9,
+            stages: Stages::default(),
+            v: Vectors::default(),
+            failure: None,
+            trace: (0.0, 0.0),
+        }
+    }
+}
+
+impl RiccatiBackend {
+    /// Why the last solve returned [`QpStatus::Failed`], when it was something specific (a QP
+    /// that does not fit the stage structure, a breakdown of the recursion).
+    pub fn last_failure(&self) -> Option<&'static str> {
+        self.failure
+    }
+}
+
+/// Iterates, residuals and steps of the interior-point method.
+#[derive(Debug, Default)]
+struct Vectors {
+    x: Vec<f64>,
+    s: Vec<f64>,
+    z: Vec<f64>,
+    y: Vec<f64>,
+    /// Dual residual `Px + q + A'(y, z)`.
+    rd: Vec<f64>,
+    /// Equality residual `Ex - e`.
+    re: Vec<f64>,
+    /// Inequality residual `Gx + s - h`.
+    ri: Vec<f64>,
+    px: Vec<f64>,
+    ax: Vec<f64>,
+    aty: Vec<f64>,
+    /// Barrier weights `z / s`.
+    w: Vec<f64>,
+    /// Complementarity target of one Newton system.
+    rc: Vec<f64>,
+    /// `(z ri - rc) / s`, the inequality part of the reduced right-hand side.
+    vv: Vec<f64>,
+    /// Reduced gradient, and a full-length row vector for `A'` products.
+    g: Vec<f64>,
+    rowbuf: Vec<f64>,
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    ds: Vec<f64>,
+    dz: Vec<f64>,
+    ds_aff: Vec<f64>,
+    dz_aff: Vec<f64>,
+    /// The other candidate direction when the corrector is rejected.
+    dx_alt: Vec<f64>,
+    dy_alt: Vec<f64>,
+    ds_alt: Vec<f64>,
+    dz_alt: Vec<f64>,
+}
+
+fn fill(v: &mut Vec<f64>, n: usize, value: f64) {
+    v.clear();
+    v.resize(n, value);
+}
+
+fn norm_inf(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |a, b| a.max(b.abs()))
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `out = P x` for `P` stored as its upper triangle.
+fn sym_mul(p: &CscMatrix, x: &[f64], out: &mut [f64]) {
+    out.iter_mut().for_each(|v| *v = 0.0);
+    for c in 0..p.n {
+        for k in p.colptr[c]..p.colptr[c + 1] {
+            let (r, v) = (p.rowval[k], p.nzval[k]);
+            out[r] += v * x[c];
+            if r != c {
+                out[c] += v * x[r];
+            }
+        }
+    }
+}
+
+/// `out = A' y`.
+fn tr_mul(a: &CscMatrix, y: &[f64], out: &mut [f64]) {
+    for (c, o) in out.iter_mut().enumerate().take(a.n) {
+        let mut acc = 0.0;
+        for k in a.colptr[c]..a.colptr[c + 1] {
+            acc += a.nzval[k] * y[a.rowval[k]];
+        }
+        *o = acc;
+    }
+}
+
+/// Largest step in (0, 1] that keeps `v + alpha dv >= 0`.
+fn max_step(v: &[f64], dv: &[f64], mut alpha: f64) -> f64 {
+    for (&a, &d) in v.iter().zip(dv) {
+        if d < 0.0 {
+            alpha = alpha.min(-a / d);
+        }
+    }
+    alpha
+}
+
+/// Fraction of the distance to the boundary a step may cover.
+const STEP_FRACTION: f64 = 0.99;
+
+/// Tolerance that still counts as `AlmostSolved` when the iteration limit stops the method.
+const REDUCED_TOLERANCE: f64 = 1e-6;
+
+/// Tolerance of the primal infeasibility certificate.
+const INFEASIBILITY_TOLERANCE: f64 = 1e-8;
+
+impl QpBackend for RiccatiBackend {
+    fn solve(&mut self, qp: &QpProblem<'_>, out: &mut QpSolution) -> QpStatus {
+        self.failure = None;
+        out.iterations = 0;
+        match self.run(qp, out) {
+            Ok(status) => status,
+            Err(fault) => {
+                self.failure = Some(fault);
+                QpStatus::Failed
+            }
+        }
+    }
+
+    fn name(&self) -> &'static str {
+        "riccati"
+    }
+}
+
+/// Convergence measures of the current iterate.
+struct Measures {
+    primal: f64,
+    dual: f64,
+    gap: f64,
+}
+
+impl RiccatiBackend {
+    fn run(&mut self, qp: &QpProblem<'_>, out: &mut QpSolution) -> Result<QpStatus, Fault> {
+        self.stages.build(qp)?;
+        let n = qp.p.n;
+        let m = qp.a.m;
+        let me = qp.n_eq;
+        let mi = m - me;
+        let v = &mut self.v;
+        fill(&mut v.x, n, 0.0);
+        fill(&mut v.y, me, 0.0);
+        fill(&mut v.rd, n, 0.0);
+        fill(&mut v.px, n, 0.0);
+        fill(&mut v.aty, n, 0.0);
+        fill(&mut v.g, n, 0.0);
+        fill(&mut v.dx, n, 0.0);
+        fill(&mut v.dx_alt, n, 0.0);
+        fill(&mut v.dy_alt, me, 0.0);
+        fill(&mut v.re, me, 0.0);
+        fill(&mut v.dy, me, 0.0);
+        fill(&mut v.ax, m, 0.0);
+        fill(&mut v.rowbuf, m, 0.0);
+        fill(&mut v.s, mi, 1.0);
+        fill(&mut v.z, mi, 1.0);
+        for vec in [
+            &mut v.ri,
+            &mut v.w,
+            &mut v.rc,
+            &mut v.vv,
+            &mut v.ds,
+            &mut v.dz,
+            &mut v.ds_aff,
+            &mut v.dz_aff,
+            &mut v.ds_alt,
+            &mut v.dz_alt,
+        ] {
+            fill(vec, mi, 0.0);
+        }
+        // Start from x = 0 with every slack at least 1 and unit multipliers: the infeasible
+        // start needs no phase one, and a unit scale suits the SQP's rows (metres and 1/m).
+        for (s, &h) in v.s.iter_mut().zip(&qp.b[me..]) {
+            *s = h.max(1.0);
+        }
+        if std::env::var_os("TRACTRIX_QP_NOSTART").is_none() {
+            self.start(qp)?;
+        }
+        let tol = self.tolerance;
+        let mut status = QpStatus::Failed;
+        let mut iterations = 0;
+        let mut best = f64::INFINITY;
+        loop {
+            let meas = self.residuals(qp);
+            let worst = meas.primal.max(meas.dual).max(meas.gap);
+            if !worst.is_finite() {
+                return Err("non-finite iterates");
+            }
+            best = best.min(worst);
+            if std::env::var_os("TRACTRIX_QP_TRACE").is_some() {
+                eprintln!(
+                    "it {iterations:3} primal {:.2e} dual {:.2e} gap {:.2e} alpha {:.3} sigma {:.2e}",
+                    meas.primal, meas.dual, meas.gap, self.trace.0, self.trace.1
+                );
+            }
+            if worst <= tol {
+                status = QpStatus::Solved;
+                break;
+            }
+            if self.primal_infeasible(qp) {
+                status = QpStatus::Infeasible;
+                break;
+            }
+            if iterations >= self.max_iter {
+                if worst <= REDUCED_TOLERANCE {
+                    status = QpStatus::AlmostSolved;
+                }
+                break;
+            }
+            iterations += 1;
+            if !self.iterate(qp)? {
+                if worst <= REDUCED_TOLERANCE {
+                    status = QpStatus::AlmostSolved;
+                }
+                break;
+            }
+        }
+        let _ = best;
+        let v = &self.v;
+        out.x.clear();
+        out.x.extend_from_slice(&v.x);
+        out.y.clear();
+        out.y.extend_from_slice(&v.y);
+        out.y.extend_from_slice(&v.z);
+        out.iterations = iterations;
+        Ok(status)
+    }
+
+    /// Residuals of the current iterate and its scaled convergence measures.
+    fn residuals(&mut self, qp: &QpProblem<'_>) -> Measures {
+        let me = qp.n_eq;
+        let v = &mut self.v;
+        sym_mul(qp.p, &v.x, &mut v.px);
+        qp.a.mul_vec(&v.x, &mut v.ax);
+        v.rowbuf[..me].copy_from_slice(&v.y);
+        v.rowbuf[me..].copy_from_slice(&v.z);
+        tr_mul(qp.a, &v.rowbuf, &mut v.aty);
+        for i in 0..v.rd.len() {
+            v.rd[i] = v.px[i] + qp.q[i] + v.aty[i];
+        }
+        for i in 0..me {
+            v.re[i] = v.ax[i] - qp.b[i];
+        }
+        for i in 0..v.ri.len() {
+            v.ri[i] = v.ax[me + i] + v.s[i] - qp.b[me + i];
+        }
+        let pobj = 0.5 * dot(&v.x, &v.px) + dot(qp.q, &v.x);
+        let primal_scale = 1.0_f64
+            .max(norm_inf(qp.b))
+            .max(norm_inf(&v.ax))
+            .max(norm_inf(&v.s));
+        let dual_scale = 1.0_f64
+            .max(norm_inf(qp.q))
+            .max(norm_inf(&v.px))
+            .max(norm_inf(&v.aty));
+        Measures {
+            primal: norm_inf(&v.re).max(norm_inf(&v.ri)) / primal_scale,
+            dual: norm_inf(&v.rd) / dual_scale,
+            gap: dot(&v.s, &v.z) / 1.0_f64.max(pobj.abs()),
+        }
+    }
+
+    /// A Farkas certificate in the current multipliers: `A'(y, z) ~ 0` with `b'(y, z) < 0`.
+    fn primal_infeasible(&self, qp: &QpProblem<'_>) -> bool {
+        let v = &self.v;
+        let scale = norm_inf(&v.y).max(norm_inf(&v.z));
+        if !(scale > 0.0) {
+            return false;
+        }
+        let me = qp.n_eq;
+        let bty = (dot(&qp.b[..me], &v.y) + dot(&qp.b[me..], &v.z)) / scale;
+        bty < -INFEASIBILITY_TOLERANCE
+            && norm_inf(&v.aty) / scale < -INFEASIBILITY_TOLERANCE * bty
+            && v.z.iter().all(|&z| z >= 0.0)
+    }
+
+    /// Moves the first iterate by the full affine-scaling step and lifts every slack and
+    /// multiplier to at least a floor (the heuristic of Nocedal & Wright, section 16.6): the
+    /// step makes the equality rows exact and puts slacks and multipliers at the problem's
+    /// own scale, which saves most of the early, short steps of a blind start.
+    fn start(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
+        let floor: f64 = std::env::var("TRACTRIX_QP_FLOOR").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0);
+        let _ = self.residuals(qp);
+        let mi = self.v.s.len();
+        {
+            let v = &mut self.v;
+            for i in 0..mi {
+                v.w[i] = v.z[i] / v.s[i];
+                v.rc[i] = v.s[i] * v.z[i];
+            }
+        }
+        self.stages.factor(&self.v.w)?;
+        self.stages.set_offsets(&self.v.re);
+        self.newton(qp)?;
+        let v = &mut self.v;
+        for (x, d) in v.x.iter_mut().zip(&v.dx) {
+            *x += d;
+        }
+        for (y, d) in v.y.iter_mut().zip(&v.dy) {
+            *y += d;
+        }
+        for i in 0..mi {
+            v.s[i] = (v.s[i] + v.ds[i]).abs().max(floor);
+            v.z[i] = (v.z[i] + v.dz[i]).abs().max(floor);
+        }
+        Ok(())
+    }
+
+    /// One predictor-corrector iteration; false when no progress is possible.
+    fn iterate(&mut self, qp: &QpProblem<'_>) -> Result<bool, Fault> {
+        let mi = self.v.s.len();
+        {
+            let v = &mut self.v;
+            for i in 0..mi {
+                v.w[i] = v.z[i] / v.s[i];
+            }
+        }
+        self.stages.factor(&self.v.w)?;
+        self.stages.set_offsets(&self.v.re);
+        let mu = if mi > 0 {
+            dot(&self.v.s, &self.v.z) / mi as f64
+        } else {
+            0.0
+        };
+        // Predictor: the affine-scaling direction.
+        {
+            let v = &mut self.v;
+            for i in 0..mi {
+                v.rc[i] = v.s[i] * v.z[i];
+            }
+        }
+        self.newton(qp)?;
+        let v = &mut self.v;
+        let alpha_aff = max_step(&v.z, &v.dz, max_step(&v.s, &v.ds, 1.0));
+        let mut mu_aff = 0.0;
+        for i in 0..mi {
+            mu_aff += (v.s[i] + alpha_aff * v.ds[i]) * (v.z[i] + alpha_aff * v.dz[i]);
+        }
+        let sigma = if mi > 0 && mu > 0.0 {
+            (mu_aff / mi as f64 / mu).clamp(0.0, 1.0).powi(3)
+        } else {
+            0.0
+        };
+        // Corrector: centring plus the second-order term of the affine step.
+        std::mem::swap(&mut v.ds, &mut v.ds_aff);
+        std::mem::swap(&mut v.dz, &mut v.dz_aff);
+        for i in 0..mi {
+            v.rc[i] = v.s[i] * v.z[i] + v.ds_aff[i] * v.dz_aff[i] - sigma * mu;
+        }
+        self.newton(qp)?;
+        let v = &mut self.v;
+        let mut alpha_max = max_step(&v.z, &v.dz, max_step(&v.s, &v.ds, f64::INFINITY));
+        if alpha_max < 0.5 * alpha_aff.min(1.0) || alpha_max < 1e-3 {
+            // The second-order term can spoil a poor affine step (it is of the square of that
+            // step's size); plain centring is then the safer direction.
+            std::mem::swap(&mut v.dx, &mut v.dx_alt);
+            std::mem::swap(&mut v.dy, &mut v.dy_alt);
+            std::mem::swap(&mut v.ds, &mut v.ds_alt);
+            std::mem::swap(&mut v.dz, &mut v.dz_alt);
+            for i in 0..mi {
+                v.rc[i] = v.s[i] * v.z[i] - sigma * mu;
+            }
+            self.newton(qp)?;
+            let v = &mut self.v;
+            let alpha_c = max_step(&v.z, &v.dz, max_step(&v.s, &v.ds, f64::INFINITY));
+            if alpha_c > alpha_max {
+                alpha_max = alpha_c;
+            } else {
+                std::mem::swap(&mut v.dx, &mut v.dx_alt);
+                std::mem::swap(&mut v.dy, &mut v.dy_alt);
+                std::mem::swap(&mut v.ds, &mut v.ds_alt);
+                std::mem::swap(&mut v.dz, &mut v.dz_alt);
+            }
+        }
+        let v = &mut self.v;
+        let alpha = (STEP_FRACTION * alpha_max).min(1.0);
+        self.trace = (alpha, sigma);
+        if !(alpha > 1e-12) {
+            return Ok(false);
+        }
+        for (x, d) in v.x.iter_mut().zip(&v.dx) {
+            *x += alpha * d;
+        }
+        for (y, d) in v.y.iter_mut().zip(&v.dy) {
+            *y += alpha * d;
+        }
+        for i in 0..mi {
+            v.s[i] += alpha * v.ds[i];
+            v.z[i] += alpha * v.dz[i];
+        }
+        Ok(true)
+    }
+
+    /// Solves one Newton system for the complementarity target in `rc` (the factorisation
+    /// and offsets are set): `dx`, `dy` from the recursion, then `ds`, `dz`.
+    fn newton(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
+        let me = qp.n_eq;
+        let v = &mut self.v;
+        let mi = v.s.len();
+        for i in 0..mi {
+            v.vv[i] = (v.z[i] * v.ri[i] - v.rc[i]) / v.s[i];
+        }
+        v.rowbuf[..me].iter_mut().for_each(|x| *x = 0.0);
+        v.rowbuf[me..].copy_from_slice(&v.vv);
+        tr_mul(qp.a, &v.rowbuf, &mut v.g);
+        for i in 0..v.g.len() {
+            v.g[i] += v.rd[i];
+        }
+        self.stages.gather(&v.g, &v.w)?;
+        self.stages.solve(&v.w, &mut v.dx, &mut v.dy)?;
+        qp.a.mul_vec(&v.dx, &mut v.rowbuf);
+        for i in 0..mi {
+            let gdx = v.rowbuf[me + i];
+            v.ds[i] = -v.ri[i] - gdx;
+            v.dz[i] = v.w[i] * gdx + v.vv[i];
+        }
+        if std::env::var_os("TRACTRIX_QP_TRACE").is_some() {
+            let mut eq = 0.0f64;
+            for i in 0..me {
+                eq = eq.max((v.rowbuf[i] + v.re[i]).abs());
+            }
+            let mut t = vec![0.0; v.dx.len()];
+            let mut pd = vec![0.0; v.dx.len()];
+            sym_mul(qp.p, &v.dx, &mut pd);
+            let mut full = vec![0.0; me + mi];
+            full[..me].copy_from_slice(&v.dy);
+            full[me..].copy_from_slice(&v.dz);
+            tr_mul(qp.a, &full, &mut t);
+            let mut du = 0.0f64;
+            for i in 0..t.len() {
+                du = du.max((pd[i] + t[i] + v.rd[i]).abs());
+            }
+            eprintln!("   newton: eq {eq:.2e} dual {du:.2e} (|rd| {:.2e}, |dz| {:.2e}, max w {:.2e})", norm_inf(&v.rd), norm_inf(&v.dz), norm_inf(&v.w));
+        }
+        Ok(())
+    }
+}
