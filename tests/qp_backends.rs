@@ -44,7 +44,7 @@ impl Compare {
     fn new() -> Compare {
         Compare {
             reference: ClarabelBackend::default(),
-            riccati: RiccatiBackend::default(),
+            riccati: RiccatiBackend::standalone(),
             other: QpSolution::default(),
             diffs: Diffs::default(),
         }
@@ -118,7 +118,7 @@ impl QpBackend for Compare {
                 d.both += 1;
                 compare(qp, out, &self.other, d);
             } else {
-                if self.riccati.last_failure().is_some() && std::env::var_os("DEBUG_FIRST").is_some() {
+                if d.riccati_failures.is_empty() && std::env::var_os("DEBUG_FIRST").is_some() {
                     let qmax = qp.q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                     eprintln!("first failure: qmax {qmax:e}, m {} n {}", qp.a.m, qp.a.n);
                     std::env::set_var("TRACTRIX_QP_TRACE", "1");
@@ -412,7 +412,7 @@ proptest! {
         let qp = sq.qp();
         let (mut a, mut b) = (QpSolution::default(), QpSolution::default());
         let sa = ClarabelBackend::default().solve(&qp, &mut a);
-        let mut ric = RiccatiBackend::default();
+        let mut ric = RiccatiBackend::standalone();
         let sb = ric.solve(&qp, &mut b);
         prop_assert_eq!(sa, QpStatus::Solved);
         prop_assert_eq!(sb, QpStatus::Solved, "{:?}", ric.last_failure());
@@ -437,7 +437,7 @@ fn contradictory_bounds_are_not_solved() {
     sq.b[sq.n_eq] = -1.0;
     sq.b[sq.n_eq + 1] = -1.0;
     let mut out = QpSolution::default();
-    let st = RiccatiBackend::default().solve(&sq.qp(), &mut out);
+    let st = RiccatiBackend::standalone().solve(&sq.qp(), &mut out);
     assert_ne!(st, QpStatus::Solved);
     assert_ne!(st, QpStatus::AlmostSolved);
     let st = ClarabelBackend::default().solve(&sq.qp(), &mut out);
@@ -449,7 +449,7 @@ fn qps_outside_the_stage_structure_fail_cleanly() {
     let r: Vec<f64> = (0..64).map(|i| ((i * 13 % 64) as f64 / 32.0) - 1.0).collect();
     let sq = stage_qp(5, true, 4, &r);
     let mut out = QpSolution::default();
-    let mut ric = RiccatiBackend::default();
+    let mut ric = RiccatiBackend::standalone();
     // No layout.
     let mut qp = sq.qp();
     qp.layout = None;
@@ -497,7 +497,7 @@ fn debug_small() {
         for tol in [1e-9, 1e-12] {
             let (mut a, mut b) = (QpSolution::default(), QpSolution::default());
             let sa = ClarabelBackend { tolerance: tol, ..Default::default() }.solve(&qp, &mut a);
-            let mut ric = RiccatiBackend::default(); ric.tolerance = tol;
+            let mut ric = RiccatiBackend::standalone(); ric.tolerance = tol;
             let sb = ric.solve(&qp, &mut b);
             res.push((sa, a.iterations, objective(&qp, &a.x), sb, b.iterations, objective(&qp, &b.x), a.x, b.x));
         }

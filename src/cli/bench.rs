@@ -5,6 +5,7 @@ use clap::Args;
 use serde::Serialize;
 use tractrix::ocp::Objective;
 use tractrix::scenario::{builtin, Scenario, SegmentFile};
+use tractrix::qp::QpChoice;
 use tractrix::sqp::{self, Settings};
 
 #[derive(Args, Clone, Debug)]
@@ -24,12 +25,16 @@ pub struct BenchArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// QP backend of the SQP: `clarabel` or `riccati`.
+    #[arg(long, default_value = QpChoice::default().name(), value_parser = ["clarabel", "riccati"])]
+    pub qp: String,
 }
 
 /// One benchmark case.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchRow {
     pub case: String,
+    pub qp: String,
     pub n: usize,
     pub status: String,
     pub median_s: f64,
@@ -58,16 +63,23 @@ pub fn extended_uturn(horizon: f64) -> Result<Scenario> {
     Ok(sc)
 }
 
-fn run_case(label: String, sc: &Scenario, objective: Objective, repeat: usize) -> Result<BenchRow> {
+fn run_case(
+    label: String,
+    sc: &Scenario,
+    objective: Objective,
+    repeat: usize,
+    qp: QpChoice,
+) -> Result<BenchRow> {
     let mut problem = sc.problem()?;
     problem.objective = objective;
     let settings = Settings::default();
-    let mut backend = tractrix::qp::ClarabelBackend::default();
-    let _ = sqp::solve(&problem, &settings, &mut backend);
+    let mut backend = qp.backend();
+    let backend = backend.as_mut();
+    let _ = sqp::solve(&problem, &settings, backend);
     let mut times = Vec::with_capacity(repeat);
     let mut last = None;
     for _ in 0..repeat.max(1) {
-        let sol = sqp::solve(&problem, &settings, &mut backend);
+        let sol = sqp::solve(&problem, &settings, backend);
         times.push(sol.solve_time_s);
         last = Some(sol);
     }
@@ -81,6 +93,7 @@ fn run_case(label: String, sc: &Scenario, objective: Objective, repeat: usize) -
     let total = sol.solve_time_s.max(1e-12);
     Ok(BenchRow {
         case: label,
+        qp: qp.name().into(),
         n: problem.n,
         status: sol.status.name().into(),
         median_s: median,
@@ -94,6 +107,8 @@ fn run_case(label: String, sc: &Scenario, objective: Objective, repeat: usize) -
 }
 
 pub fn run(args: &BenchArgs) -> Result<i32> {
+    let qp = QpChoice::parse(&args.qp)
+        .ok_or_else(|| anyhow::anyhow!("--qp: unknown backend \"{}\"", args.qp))?;
     let scenarios: Vec<String> = if args.scenarios.is_empty() {
         ["paper-uturn", "paper-roundabout", "paper-obstacles"]
             .map(String::from)
@@ -120,7 +135,7 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
             Objective::ALL.to_vec()
         };
         for o in objs {
-            let row = run_case(format!("{name} {}", o.alias()), &sc, o, args.repeat)?;
+            let row = run_case(format!("{name} {}", o.alias()), &sc, o, args.repeat, qp)?;
             if !args.json {
                 eprintln!("  {} done: median {:.4} s", row.case, row.median_s);
             }
@@ -140,6 +155,7 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
                 &sc,
                 Objective::WeightedCentering,
                 args.repeat,
+                qp,
             )?;
             if !args.json {
                 eprintln!("  {} done: median {:.4} s", row.case, row.median_s);
@@ -151,13 +167,14 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         println!(
-            "| case | N | status | median solve [s] | worst [s] | SQP it | QP it | evaluate | assemble | QP solve |"
+            "| case | QP | N | status | median solve [s] | worst [s] | SQP it | QP it | evaluate | assemble | QP solve |"
         );
-        println!("|---|---|---|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|");
         for r in &rows {
             println!(
-                "| {} | {} | {} | {:.4} | {:.4} | {} | {} | {:.0} % | {:.0} % | {:.0} % |",
+                "| {} | {} | {} | {} | {:.4} | {:.4} | {} | {} | {:.0} % | {:.0} % | {:.0} % |",
                 r.case,
+                r.qp,
                 r.n,
                 r.status,
                 r.median_s,

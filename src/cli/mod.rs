@@ -115,6 +115,10 @@ pub struct PlanArgs {
     /// DIR/violating_path.csv (the status stays non-optimal and the exit code non-zero).
     #[arg(long)]
     pub allow_violation: bool,
+    /// QP backend of the SQP: `clarabel` (general sparse reference) or `riccati`
+    /// (stage-wise interior point).
+    #[arg(long, default_value = tractrix::qp::QpChoice::default().name(), value_parser = ["clarabel", "riccati"])]
+    pub qp: String,
 }
 
 impl ScenarioArgs {
@@ -247,6 +251,7 @@ pub fn main() -> i32 {
         out: PathBuf::from("out"),
         quiet: false,
         allow_violation: false,
+        qp: tractrix::qp::QpChoice::default().name().to_string(),
     }));
     let result = match command {
         Command::Plan(a) => plan::run(&a),

@@ -25,7 +25,9 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
             println!("{line}");
         }
     }
-    let outcome = pipeline::run(&problem, &Settings::default());
+    let qp = tractrix::qp::QpChoice::parse(&args.qp)
+        .ok_or_else(|| anyhow::anyhow!("--qp: unknown backend \"{}\"", args.qp))?;
+    let outcome = pipeline::run_qp(&problem, &Settings::default(), qp);
     let report = Report::new(&name, &problem, &outcome);
     let dir = &args.out;
     // Only a plan that passed the independent check is written as path.csv. A plan that

@@ -14,17 +14,26 @@
 
 mod stages;
 
-use super::{CscMatrix, QpBackend, QpProblem, QpSolution, QpStatus};
+use super::{ClarabelBackend, CscMatrix, QpBackend, QpProblem, QpSolution, QpStatus};
 use stages::{Fault, Stages};
 
 /// The stage-wise interior-point backend. Its buffers are kept between solves, so repeated
 /// solves of same-sized QPs do not allocate.
+///
+/// A QP it does not solve to its tolerance (iteration limit, stalled steps, a QP that does
+/// not fit the stage structure, a detected infeasibility) is handed to the `fallback` solver
+/// when one is set, as it is by default: the SQP then sees the reference solver's verdict on
+/// exactly those QPs, and the fast path never changes a result.
 #[derive(Debug)]
 pub struct RiccatiBackend {
     /// Interior-point iteration limit.
     pub max_iter: u32,
     /// Relative feasibility and gap tolerance.
     pub tolerance: f64,
+    /// The solver of the QPs this one does not solve; `None` reports its own status.
+    pub fallback: Option<ClarabelBackend>,
+    /// Number of solves handed to the fallback so far.
+    pub fallbacks: u64,
     stages: Stages,
     v: Vectors,
     failure: Option<&'static str>,
@@ -34,8 +43,10 @@ pub struct RiccatiBackend {
 impl Default for RiccatiBackend {
     fn default() -> Self {
         RiccatiBackend {
-            max_iter: 100,
+            max_iter: 60,
             tolerance: 1e-9,
+            fallback: Some(ClarabelBackend::default()),
+            fallbacks: 0,
             stages: Stages::default(),
             v: Vectors::default(),
             failure: None,
@@ -45,6 +56,16 @@ impl Default for RiccatiBackend {
 }
 
 impl RiccatiBackend {
+    /// The backend without a fallback, reporting its own status on every QP (for tests and
+    /// comparisons).
+    pub fn standalone() -> RiccatiBackend {
+        RiccatiBackend {
+            max_iter: 100,
+            fallback: None,
+            ..RiccatiBackend::default()
+        }
+    }
+
     /// Why the last solve returned [`QpStatus::Failed`], when it was something specific (a QP
     /// that does not fit the stage structure, a breakdown of the recursion).
     pub fn last_failure(&self) -> Option<&'static str> {
@@ -151,12 +172,22 @@ impl QpBackend for RiccatiBackend {
     fn solve(&mut self, qp: &QpProblem<'_>, out: &mut QpSolution) -> QpStatus {
         self.failure = None;
         out.iterations = 0;
-        match self.run(qp, out) {
+        let status = match self.run(qp, out) {
             Ok(status) => status,
             Err(fault) => {
                 self.failure = Some(fault);
                 QpStatus::Failed
             }
+        };
+        match &mut self.fallback {
+            Some(fb) if status != QpStatus::Solved => {
+                self.fallbacks += 1;
+                let own = out.iterations;
+                let st = fb.solve(qp, out);
+                out.iterations += own;
+                st
+            }
+            _ => status,
         }
     }
 
