@@ -125,6 +125,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// `out = P x` for `P` stored as its upper triangle.
+#[inline(never)]
 fn sym_mul(p: &CscMatrix, x: &[f64], out: &mut [f64]) {
     out.iter_mut().for_each(|v| *v = 0.0);
     for c in 0..p.n {
@@ -139,6 +140,7 @@ fn sym_mul(p: &CscMatrix, x: &[f64], out: &mut [f64]) {
 }
 
 /// `out = A' y`.
+#[inline(never)]
 fn tr_mul(a: &CscMatrix, y: &[f64], out: &mut [f64]) {
     for (c, o) in out.iter_mut().enumerate().take(a.n) {
         let mut acc = 0.0;
@@ -350,6 +352,7 @@ impl RiccatiBackend {
     /// multiplier to at least a floor (the heuristic of Nocedal & Wright, section 16.6): the
     /// step makes the equality rows exact and puts slacks and multipliers at the problem's
     /// own scale, which saves most of the early, short steps of a blind start.
+    #[inline(never)]
     fn start(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
         let floor: f64 = std::env::var("TRACTRIX_QP_FLOOR").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0);
         let _ = self.residuals(qp);
@@ -472,37 +475,15 @@ impl RiccatiBackend {
         for i in 0..mi {
             v.vv[i] = (v.z[i] * v.ri[i] - v.rc[i]) / v.s[i];
         }
-        v.rowbuf[..me].iter_mut().for_each(|x| *x = 0.0);
-        v.rowbuf[me..].copy_from_slice(&v.vv);
-        tr_mul(qp.a, &v.rowbuf, &mut v.g);
-        for i in 0..v.g.len() {
-            v.g[i] += v.rd[i];
-        }
+        v.g.copy_from_slice(&v.rd);
+        self.stages.ineq_tr_mul_add(&v.vv, &mut v.g);
         self.stages.gather(&v.g, &v.w)?;
         self.stages.solve(&v.w, &mut v.dx, &mut v.dy)?;
-        qp.a.mul_vec(&v.dx, &mut v.rowbuf);
+        self.stages.ineq_mul(&v.dx, &mut v.rowbuf[me..]);
         for i in 0..mi {
             let gdx = v.rowbuf[me + i];
             v.ds[i] = -v.ri[i] - gdx;
             v.dz[i] = v.w[i] * gdx + v.vv[i];
-        }
-        if std::env::var_os("TRACTRIX_QP_TRACE").is_some() {
-            let mut eq = 0.0f64;
-            for i in 0..me {
-                eq = eq.max((v.rowbuf[i] + v.re[i]).abs());
-            }
-            let mut t = vec![0.0; v.dx.len()];
-            let mut pd = vec![0.0; v.dx.len()];
-            sym_mul(qp.p, &v.dx, &mut pd);
-            let mut full = vec![0.0; me + mi];
-            full[..me].copy_from_slice(&v.dy);
-            full[me..].copy_from_slice(&v.dz);
-            tr_mul(qp.a, &full, &mut t);
-            let mut du = 0.0f64;
-            for i in 0..t.len() {
-                du = du.max((pd[i] + t[i] + v.rd[i]).abs());
-            }
-            eprintln!("   newton: eq {eq:.2e} dual {du:.2e} (|rd| {:.2e}, |dz| {:.2e}, max w {:.2e})", norm_inf(&v.rd), norm_inf(&v.dz), norm_inf(&v.w));
         }
         Ok(())
     }

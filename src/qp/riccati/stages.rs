@@ -21,7 +21,8 @@ const IT: usize = 4;
 /// Index of the input `dkappa_k` in the stage vector.
 const IU: usize = 5;
 
-type Mx = SMatrix<f64, NX, NX>;
+/// A lower-triangular factor, row-major.
+type Tri = [[f64; NX]; NX];
 type Vx = SVector<f64, NX>;
 type Mw = SMatrix<f64, NW, NW>;
 type Vw = SVector<f64, NW>;
@@ -91,7 +92,7 @@ pub(super) struct Stages {
     /// Stage Hessians with the barrier terms.
     h: Vec<Mw>,
     /// Riccati factors: value-function Hessians, feedback gains, input pivots.
-    lp: Vec<Mx>,
+    lp: Vec<Tri>,
     kg: Vec<Vx>,
     quu: Vec<f64>,
     /// Right-hand side of one solve: stage gradients, slack gradients, dynamics offsets.
@@ -165,6 +166,7 @@ impl Stages {
     }
 
     /// Reads `qp` into the stage representation, checking that it fits.
+    #[inline(never)]
     pub(super) fn build(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
         let l = qp.layout.ok_or("the QP has no stage layout")?;
         let n = l.stages;
@@ -206,7 +208,7 @@ impl Stages {
         self.read_hessian(qp.p)?;
         let m = n + 1;
         resize(&mut self.h, m, Mw::zeros());
-        resize(&mut self.lp, m, Mx::zeros());
+        resize(&mut self.lp, m, [[0.0; NX]; NX]);
         resize(&mut self.kg, m, Vx::zeros());
         resize(&mut self.quu, m, 0.0);
         resize(&mut self.g, m, Vw::zeros());
@@ -438,6 +440,30 @@ impl Stages {
         Ok(())
     }
 
+    /// `out = G x` for the inequality rows `G` (one entry per row).
+    pub(super) fn ineq_mul(&self, x: &[f64], out: &mut [f64]) {
+        let base = self.m_eq;
+        for (ri, o) in out.iter_mut().enumerate().take(self.m_in) {
+            let r = base + ri;
+            let mut acc = 0.0;
+            for k in self.csr_ptr[r]..self.csr_ptr[r + 1] {
+                acc += self.csr_val[k] * x[self.csr_col[k]];
+            }
+            *o = acc;
+        }
+    }
+
+    /// `out += G' v` for the inequality rows `G`.
+    pub(super) fn ineq_tr_mul_add(&self, v: &[f64], out: &mut [f64]) {
+        let base = self.m_eq;
+        for (ri, &vr) in v.iter().enumerate().take(self.m_in) {
+            let r = base + ri;
+            for k in self.csr_ptr[r]..self.csr_ptr[r + 1] {
+                out[self.csr_col[k]] += self.csr_val[k] * vr;
+            }
+        }
+    }
+
     /// Stage-vector entries of inequality row `ri`.
     #[inline]
     fn row(&self, ri: usize) -> (&[u8], &[f64]) {
@@ -529,19 +555,37 @@ impl Stages {
         self.riccati_factor()
     }
 
-    /// Augmented dynamics of block `k` (1..N).
+    /// `A_k' v` for the augmented dynamics of block `k` (its copy rows are `x[3] = u`,
+    /// `x[4] = x[4]`).
     #[inline]
-    fn dynamics(&self, k: usize) -> (Mx, Vx) {
-        let mut a = Mx::zeros();
-        let (da, db) = (&self.dyn_a[k], &self.dyn_b[k]);
-        for r in 0..3 {
-            for c in 0..3 {
-                a[(r, c)] = da[r][c];
-            }
+    fn at_mul(&self, k: usize, v: &Vx) -> Vx {
+        let a = &self.dyn_a[k];
+        let mut out = Vx::zeros();
+        for c in 0..3 {
+            out[c] = a[0][c] * v[0] + a[1][c] * v[1] + a[2][c] * v[2];
         }
-        a[(IT, IT)] = 1.0;
-        let b = Vx::new(db[0], db[1], db[2], 1.0, 0.0);
-        (a, b)
+        out[IT] = v[IT];
+        out
+    }
+
+    /// `B_k' v`.
+    #[inline]
+    fn bt_mul(&self, k: usize, v: &Vx) -> f64 {
+        let b = &self.dyn_b[k];
+        b[0] * v[0] + b[1] * v[1] + b[2] * v[2] + v[IK]
+    }
+
+    /// `A_k x + B_k u + c`.
+    #[inline]
+    fn step(&self, k: usize, x: &Vx, u: f64, c: &Vx) -> Vx {
+        let (a, b) = (&self.dyn_a[k], &self.dyn_b[k]);
+        let mut out = *c;
+        for r in 0..3 {
+            out[r] += a[r][0] * x[0] + a[r][1] * x[1] + a[r][2] * x[2] + b[r] * u;
+        }
+        out[IK] += u;
+        out[IT] += x[IT];
+        out
     }
 
     /// The backward recursion in square-root form: each value-function Hessian is kept as a
@@ -551,46 +595,61 @@ impl Stages {
     /// magnitude, and an indefinite `P` makes the recursion blow up; a factor cannot.
     fn riccati_factor(&mut self) -> Result<(), Fault> {
         let n = self.n;
-        let hn = self.h[n].fixed_view::<NX, NX>(0, 0).into_owned();
+        let mut hn = [[0.0; NX]; NX];
+        for (i, row) in hn.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = self.h[n][(i, j)];
+            }
+        }
         self.lp[n] = psd_cholesky(&hn);
+        // Stage-vector index of each row of the reordered stage Hessian `[u; x]`.
+        const ORDER: [usize; NW] = [IU, 0, 1, 2, IK, IT];
         for k in (1..n).rev() {
-            let (a, b) = self.dynamics(k);
+            let l = &self.lp[k + 1];
+            let (a3, b3) = (&self.dyn_a[k], &self.dyn_b[k]);
+            // Columns of M = L' [B A] (M' M = [B A]' P [B A]); the column of x[3] is zero
+            // because no dynamics row reads the previous curvature step.
+            let mut m = [[0.0; NX]; NW];
+            for r in 0..NX {
+                let (l0, l1, l2, l3, l4) = (l[0][r], l[1][r], l[2][r], l[3][r], l[4][r]);
+                m[0][r] = l0 * b3[0] + l1 * b3[1] + l2 * b3[2] + l3;
+                for j in 0..3 {
+                    m[1 + j][r] = l0 * a3[0][j] + l1 * a3[1][j] + l2 * a3[2][j];
+                }
+                m[5][r] = l4;
+            }
             let h = &self.h[k];
-            // M = L' [A B]; Q = H + M' M, assembled with the input first.
-            let lt = self.lp[k + 1].transpose();
-            let ma = lt * a;
-            let mb = lt * b;
-            let mut q = Mw::zeros();
-            q[(0, 0)] = h[(IU, IU)] + mb.dot(&mb);
-            for i in 0..NX {
-                let v = h[(i, IU)] + ma.column(i).dot(&mb);
-                q[(0, i + 1)] = v;
-                q[(i + 1, 0)] = v;
+            let mut q = [[0.0; NW]; NW];
+            for i in 0..NW {
                 for j in 0..=i {
-                    let v = h[(i, j)] + ma.column(i).dot(&ma.column(j));
-                    q[(i + 1, j + 1)] = v;
-                    q[(j + 1, i + 1)] = v;
+                    let mut v = h[(ORDER[i], ORDER[j])];
+                    for r in 0..NX {
+                        v += m[i][r] * m[j][r];
+                    }
+                    q[i][j] = v;
+                    q[j][i] = v;
                 }
             }
-            if q.iter().any(|v| !v.is_finite()) {
+            if q.iter().flatten().any(|v| !v.is_finite()) {
                 return Err("a non-finite Riccati factor");
             }
             // The curvature steps carry a small regularisation in the SQP's Hessian; a pivot
             // below a fraction of it is round-off, floored so that the recursion stays
             // defined.
             let floor = 1e-12 * (1.0 + h[(IU, IU)].abs());
-            let quu = q[(0, 0)].max(floor);
-            q[(0, 0)] = quu;
-            let l = psd_cholesky(&q);
-            let luu = l[(0, 0)];
+            q[0][0] = q[0][0].max(floor);
+            let lq = psd_cholesky(&q);
+            let luu = lq[0][0];
             let mut gain = Vx::zeros();
-            let mut lx = Mx::zeros();
+            let mut lx = [[0.0; NX]; NX];
             for i in 0..NX {
-                gain[i] = -l[(i + 1, 0)] / luu;
+                gain[ORDER[i + 1]] = -lq[i + 1][0] / luu;
                 for j in 0..=i {
-                    lx[(i, j)] = l[(i + 1, j + 1)];
+                    lx[i][j] = lq[i + 1][j + 1];
                 }
             }
+            // `lx` is the factor in the order (x0, x1, x2, x3, x4) = ORDER[1..], which is the
+            // stage order.
             self.lp[k] = lx;
             self.kg[k] = gain;
             self.quu[k] = luu * luu;
@@ -600,6 +659,7 @@ impl Stages {
 
     /// Writes the gradient `g` of the reduced Newton system (one entry per QP column) into
     /// the stages and eliminates the slacks from it with the weights `w`.
+    #[inline(never)]
     pub(super) fn gather(&mut self, g: &[f64], w: &[f64]) -> Result<(), Fault> {
         for k in 1..=self.n {
             self.g[k] = Vw::zeros();
@@ -648,16 +708,15 @@ impl Stages {
 
     /// Backward and forward passes for the gathered right-hand side; the step's columns go to
     /// `dx` and the equality rows' multipliers to `dy`.
+    #[inline(never)]
     pub(super) fn solve(&mut self, w: &[f64], dx: &mut [f64], dy: &mut [f64]) -> Result<(), Fault> {
         let n = self.n;
         self.pv[n] = self.g[n].fixed_rows::<NX>(0).into_owned();
         for k in (1..n).rev() {
-            let (a, b) = self.dynamics(k);
-            let l = &self.lp[k + 1];
-            let tmp = l * (l.transpose() * self.c[k]) + self.pv[k + 1];
+            let tmp = p_mul(&self.lp[k + 1], &self.c[k]) + self.pv[k + 1];
             let gk = &self.g[k];
-            let qx = gk.fixed_rows::<NX>(0) + a.transpose() * tmp;
-            let qu = gk[IU] + b.dot(&tmp);
+            let qx = gk.fixed_rows::<NX>(0) + self.at_mul(k, &tmp);
+            let qu = gk[IU] + self.bt_mul(k, &tmp);
             self.kff[k] = -qu / self.quu[k];
             self.pv[k] = qx + self.kg[k] * qu;
         }
@@ -665,27 +724,30 @@ impl Stages {
         x[IK] = 0.0;
         x[IT] = 0.0;
         if self.layout.is_some_and(|l| l.epigraph.is_some()) {
-            let p1 = self.lp[1] * self.lp[1].transpose();
-            let ptt = p1[(IT, IT)];
+            // Row IT of P_1 = L L'.
+            let l = &self.lp[1];
+            let mut prow = [0.0; NX];
+            for (j, p) in prow.iter_mut().enumerate() {
+                *p = (0..=j.min(IT)).map(|m| l[IT][m] * l[j][m]).sum();
+            }
+            let ptt = prow[IT];
             if !(ptt > 0.0 && ptt.is_finite()) {
                 return Err("the epigraph variable has no curvature");
             }
             let mut r = self.pv[1][IT];
             for j in 0..IT {
-                r += p1[(IT, j)] * x[j];
+                r += prow[j] * x[j];
             }
             x[IT] = -r / ptt;
         }
         self.xs[1] = x;
         for k in 1..n {
-            let (a, b) = self.dynamics(k);
             let u = self.kg[k].dot(&self.xs[k]) + self.kff[k];
             self.us[k] = u;
-            self.xs[k + 1] = a * self.xs[k] + b * u + self.c[k];
+            self.xs[k + 1] = self.step(k, &self.xs[k], u, &self.c[k]);
         }
         for k in 1..=n {
-            let l = &self.lp[k];
-            self.lam[k] = l * (l.transpose() * self.xs[k]) + self.pv[k];
+            self.lam[k] = p_mul(&self.lp[k], &self.xs[k]) + self.pv[k];
         }
         if self.xs[n].iter().any(|v| !v.is_finite()) {
             return Err("a non-finite Newton step");
@@ -708,6 +770,7 @@ impl Stages {
     }
 
     /// The slack's step recovered from its stage's step.
+    #[inline(never)]
     fn slack_step(&self, s: usize, w: &[f64]) -> f64 {
         let mut acc = self.slack_g[s];
         if self.slack_stage[s] != NONE {
@@ -731,27 +794,47 @@ impl Stages {
     }
 }
 
-/// Lower Cholesky factor of a positive semidefinite matrix: a pivot that round-off has
-/// driven to (or below) zero relative to its diagonal marks a direction without curvature,
-/// whose column is left zero.
-fn psd_cholesky<const D: usize>(m: &SMatrix<f64, D, D>) -> SMatrix<f64, D, D> {
-    let mut l = SMatrix::<f64, D, D>::zeros();
-    for j in 0..D {
-        let mut d = m[(j, j)];
-        for k in 0..j {
-            d -= l[(j, k)] * l[(j, k)];
+/// `L L' v`.
+#[inline]
+fn p_mul(l: &Tri, v: &Vx) -> Vx {
+    let mut t = [0.0; NX];
+    for (r, tr) in t.iter_mut().enumerate() {
+        for m in r..NX {
+            *tr += l[m][r] * v[m];
         }
-        if !(d > 1e-13 * m[(j, j)].abs()) || d <= 0.0 {
+    }
+    let mut out = Vx::zeros();
+    for r in 0..NX {
+        for m in 0..=r {
+            out[r] += l[r][m] * t[m];
+        }
+    }
+    out
+}
+
+/// Lower Cholesky factor of a positive semidefinite matrix (row-major): a pivot that
+/// round-off has driven to (or below) zero relative to its diagonal marks a direction
+/// without curvature, whose column is left zero.
+#[inline]
+fn psd_cholesky<const D: usize>(m: &[[f64; D]; D]) -> [[f64; D]; D] {
+    let mut l = [[0.0; D]; D];
+    for j in 0..D {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 1e-13 * m[j][j].abs()) || d <= 0.0 {
             continue;
         }
         let r = d.sqrt();
-        l[(j, j)] = r;
+        let inv = 1.0 / r;
+        l[j][j] = r;
         for i in j + 1..D {
-            let mut v = m[(i, j)];
+            let mut v = m[i][j];
             for k in 0..j {
-                v -= l[(i, k)] * l[(j, k)];
+                v -= l[i][k] * l[j][k];
             }
-            l[(i, j)] = v / r;
+            l[i][j] = v * inv;
         }
     }
     l
