@@ -40,11 +40,22 @@ struct Compare {
     diffs: Diffs,
 }
 
+/// Tolerance of both backends in the QP-by-QP comparisons: at the default 1e-9 the two
+/// solutions of a QP differ by up to ~1e-5 relative (each is that far from the exact one,
+/// as tighter tolerances show), so agreement to 1e-6 is checked on solutions accurate enough
+/// to have it.
+const TIGHT: f64 = 1e-11;
+
 impl Compare {
     fn new() -> Compare {
+        let mut riccati = RiccatiBackend::standalone();
+        riccati.tolerance = TIGHT;
         Compare {
-            reference: ClarabelBackend::default(),
-            riccati: RiccatiBackend::standalone(),
+            reference: ClarabelBackend {
+                tolerance: TIGHT,
+                ..ClarabelBackend::default()
+            },
+            riccati,
             other: QpSolution::default(),
             diffs: Diffs::default(),
         }
@@ -118,13 +129,6 @@ impl QpBackend for Compare {
                 d.both += 1;
                 compare(qp, out, &self.other, d);
             } else {
-                if d.riccati_failures.is_empty() && std::env::var_os("DEBUG_FIRST").is_some() {
-                    let qmax = qp.q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                    eprintln!("first failure: qmax {qmax:e}, m {} n {}", qp.a.m, qp.a.n);
-                    std::env::set_var("TRACTRIX_QP_TRACE", "1");
-                    let _ = self.riccati.solve(qp, &mut self.other);
-                    std::env::remove_var("TRACTRIX_QP_TRACE");
-                }
                 d.riccati_failures.push(format!(
                     "{sr:?} after {} iterations ({:?})",
                     self.other.iterations,
@@ -485,26 +489,3 @@ fn qps_outside_the_stage_structure_fail_cleanly() {
     assert_eq!(ric.solve(&sq.qp(), &mut out), QpStatus::Solved);
 }
 
-#[test]
-fn debug_small() {
-    let mut seed = 12345u64;
-    for case in 0..40 {
-        let r: Vec<f64> = (0..64).map(|_| { seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407); ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0 }).collect();
-        let (n, epi, cor) = (2 + case % 5, case % 2 == 0, case % 7);
-        let sq = stage_qp(n, epi, cor, &r);
-        let qp = sq.qp();
-        let mut res = Vec::new();
-        for tol in [1e-9, 1e-12] {
-            let (mut a, mut b) = (QpSolution::default(), QpSolution::default());
-            let sa = ClarabelBackend { tolerance: tol, ..Default::default() }.solve(&qp, &mut a);
-            let mut ric = RiccatiBackend::standalone(); ric.tolerance = tol;
-            let sb = ric.solve(&qp, &mut b);
-            res.push((sa, a.iterations, objective(&qp, &a.x), sb, b.iterations, objective(&qp, &b.x), a.x, b.x));
-        }
-        let dx = |u: &[f64], v: &[f64]| u.iter().zip(v).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-        println!("{n} {epi} {cor}: C9 {:?} {} {:.12e} | R9 {:?} {} {:.12e} | C12 {:?} {} {:.12e} | R12 {:?} {} {:.12e} | dx C9-C12 {:.1e} R9-C12 {:.1e} R12-C12 {:.1e}",
-            res[0].0, res[0].1, res[0].2, res[0].3, res[0].4, res[0].5,
-            res[1].0, res[1].1, res[1].2, res[1].3, res[1].4, res[1].5,
-            dx(&res[0].6, &res[1].6), dx(&res[0].7, &res[1].6), dx(&res[1].7, &res[1].6));
-    }
-}

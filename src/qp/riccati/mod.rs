@@ -14,6 +14,7 @@
 
 mod stages;
 
+
 use super::{ClarabelBackend, CscMatrix, QpBackend, QpProblem, QpSolution, QpStatus};
 use stages::{Fault, Stages};
 
@@ -37,7 +38,6 @@ pub struct RiccatiBackend {
     stages: Stages,
     v: Vectors,
     failure: Option<&'static str>,
-    trace: (f64, f64),
 }
 
 impl Default for RiccatiBackend {
@@ -50,7 +50,6 @@ impl Default for RiccatiBackend {
             stages: Stages::default(),
             v: Vectors::default(),
             failure: None,
-            trace: (0.0, 0.0),
         }
     }
 }
@@ -109,6 +108,10 @@ struct Vectors {
     dy_alt: Vec<f64>,
     ds_alt: Vec<f64>,
     dz_alt: Vec<f64>,
+    /// Norms of the data and of the last `A'(y, z)`.
+    norm_b: f64,
+    norm_q: f64,
+    norm_aty: f64,
 }
 
 fn fill(v: &mut Vec<f64>, n: usize, value: f64) {
@@ -125,7 +128,6 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// `out = P x` for `P` stored as its upper triangle.
-#[inline(never)]
 fn sym_mul(p: &CscMatrix, x: &[f64], out: &mut [f64]) {
     out.iter_mut().for_each(|v| *v = 0.0);
     for c in 0..p.n {
@@ -139,18 +141,6 @@ fn sym_mul(p: &CscMatrix, x: &[f64], out: &mut [f64]) {
     }
 }
 
-/// `out = A' y`.
-#[inline(never)]
-fn tr_mul(a: &CscMatrix, y: &[f64], out: &mut [f64]) {
-    for (c, o) in out.iter_mut().enumerate().take(a.n) {
-        let mut acc = 0.0;
-        for k in a.colptr[c]..a.colptr[c + 1] {
-            acc += a.nzval[k] * y[a.rowval[k]];
-        }
-        *o = acc;
-    }
-}
-
 /// Largest step in (0, 1] that keeps `v + alpha dv >= 0`.
 fn max_step(v: &[f64], dv: &[f64], mut alpha: f64) -> f64 {
     for (&a, &d) in v.iter().zip(dv) {
@@ -160,6 +150,9 @@ fn max_step(v: &[f64], dv: &[f64], mut alpha: f64) -> f64 {
     }
     alpha
 }
+
+/// Least slack and multiplier of the first iterate.
+const START_FLOOR: f64 = 1.0;
 
 /// Fraction of the distance to the boundary a step may cover.
 const STEP_FRACTION: f64 = 0.99;
@@ -226,6 +219,8 @@ impl RiccatiBackend {
         fill(&mut v.dy, me, 0.0);
         fill(&mut v.ax, m, 0.0);
         fill(&mut v.rowbuf, m, 0.0);
+        v.norm_b = norm_inf(qp.b);
+        v.norm_q = norm_inf(qp.q);
         fill(&mut v.s, mi, 1.0);
         fill(&mut v.z, mi, 1.0);
         for vec in [
@@ -247,25 +242,15 @@ impl RiccatiBackend {
         for (s, &h) in v.s.iter_mut().zip(&qp.b[me..]) {
             *s = h.max(1.0);
         }
-        if std::env::var_os("TRACTRIX_QP_NOSTART").is_none() {
-            self.start(qp)?;
-        }
+        self.start(qp)?;
         let tol = self.tolerance;
         let mut status = QpStatus::Failed;
         let mut iterations = 0;
-        let mut best = f64::INFINITY;
         loop {
             let meas = self.residuals(qp);
             let worst = meas.primal.max(meas.dual).max(meas.gap);
             if !worst.is_finite() {
                 return Err("non-finite iterates");
-            }
-            best = best.min(worst);
-            if std::env::var_os("TRACTRIX_QP_TRACE").is_some() {
-                eprintln!(
-                    "it {iterations:3} primal {:.2e} dual {:.2e} gap {:.2e} alpha {:.3} sigma {:.2e}",
-                    meas.primal, meas.dual, meas.gap, self.trace.0, self.trace.1
-                );
             }
             if worst <= tol {
                 status = QpStatus::Solved;
@@ -289,7 +274,6 @@ impl RiccatiBackend {
                 break;
             }
         }
-        let _ = best;
         let v = &self.v;
         out.x.clear();
         out.x.extend_from_slice(&v.x);
@@ -305,32 +289,52 @@ impl RiccatiBackend {
         let me = qp.n_eq;
         let v = &mut self.v;
         sym_mul(qp.p, &v.x, &mut v.px);
-        qp.a.mul_vec(&v.x, &mut v.ax);
         v.rowbuf[..me].copy_from_slice(&v.y);
         v.rowbuf[me..].copy_from_slice(&v.z);
-        tr_mul(qp.a, &v.rowbuf, &mut v.aty);
-        for i in 0..v.rd.len() {
-            v.rd[i] = v.px[i] + qp.q[i] + v.aty[i];
+        // A x and A'(y, z) in one pass over A.
+        v.ax.iter_mut().for_each(|e| *e = 0.0);
+        let a = qp.a;
+        let (mut n_px, mut n_aty, mut n_rd, mut pobj) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0);
+        for c in 0..a.n {
+            let xc = v.x[c];
+            let mut acc = 0.0;
+            for k in a.colptr[c]..a.colptr[c + 1] {
+                let (r, val) = (a.rowval[k], a.nzval[k]);
+                v.ax[r] += val * xc;
+                acc += val * v.rowbuf[r];
+            }
+            v.aty[c] = acc;
+            let rd = v.px[c] + qp.q[c] + acc;
+            v.rd[c] = rd;
+            n_px = n_px.max(v.px[c].abs());
+            n_aty = n_aty.max(acc.abs());
+            n_rd = n_rd.max(rd.abs());
+            pobj += (0.5 * v.px[c] + qp.q[c]) * xc;
         }
+        let (mut n_ax, mut n_res) = (0.0_f64, 0.0_f64);
         for i in 0..me {
-            v.re[i] = v.ax[i] - qp.b[i];
+            let r = v.ax[i] - qp.b[i];
+            v.re[i] = r;
+            n_ax = n_ax.max(v.ax[i].abs());
+            n_res = n_res.max(r.abs());
         }
+        let (mut n_s, mut gap) = (0.0_f64, 0.0);
         for i in 0..v.ri.len() {
-            v.ri[i] = v.ax[me + i] + v.s[i] - qp.b[me + i];
+            let ax = v.ax[me + i];
+            let r = ax + v.s[i] - qp.b[me + i];
+            v.ri[i] = r;
+            n_ax = n_ax.max(ax.abs());
+            n_res = n_res.max(r.abs());
+            n_s = n_s.max(v.s[i]);
+            gap += v.s[i] * v.z[i];
         }
-        let pobj = 0.5 * dot(&v.x, &v.px) + dot(qp.q, &v.x);
-        let primal_scale = 1.0_f64
-            .max(norm_inf(qp.b))
-            .max(norm_inf(&v.ax))
-            .max(norm_inf(&v.s));
-        let dual_scale = 1.0_f64
-            .max(norm_inf(qp.q))
-            .max(norm_inf(&v.px))
-            .max(norm_inf(&v.aty));
+        v.norm_aty = n_aty;
+        let primal_scale = 1.0_f64.max(v.norm_b).max(n_ax).max(n_s);
+        let dual_scale = 1.0_f64.max(v.norm_q).max(n_px).max(n_aty);
         Measures {
-            primal: norm_inf(&v.re).max(norm_inf(&v.ri)) / primal_scale,
-            dual: norm_inf(&v.rd) / dual_scale,
-            gap: dot(&v.s, &v.z) / 1.0_f64.max(pobj.abs()),
+            primal: n_res / primal_scale,
+            dual: n_rd / dual_scale,
+            gap: gap / 1.0_f64.max(pobj.abs()),
         }
     }
 
@@ -344,7 +348,7 @@ impl RiccatiBackend {
         let me = qp.n_eq;
         let bty = (dot(&qp.b[..me], &v.y) + dot(&qp.b[me..], &v.z)) / scale;
         bty < -INFEASIBILITY_TOLERANCE
-            && norm_inf(&v.aty) / scale < -INFEASIBILITY_TOLERANCE * bty
+            && v.norm_aty / scale < -INFEASIBILITY_TOLERANCE * bty
             && v.z.iter().all(|&z| z >= 0.0)
     }
 
@@ -352,9 +356,7 @@ impl RiccatiBackend {
     /// multiplier to at least a floor (the heuristic of Nocedal & Wright, section 16.6): the
     /// step makes the equality rows exact and puts slacks and multipliers at the problem's
     /// own scale, which saves most of the early, short steps of a blind start.
-    #[inline(never)]
     fn start(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
-        let floor: f64 = std::env::var("TRACTRIX_QP_FLOOR").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0);
         let _ = self.residuals(qp);
         let mi = self.v.s.len();
         {
@@ -366,7 +368,7 @@ impl RiccatiBackend {
         }
         self.stages.factor(&self.v.w)?;
         self.stages.set_offsets(&self.v.re);
-        self.newton(qp)?;
+        self.newton(qp, true)?;
         let v = &mut self.v;
         for (x, d) in v.x.iter_mut().zip(&v.dx) {
             *x += d;
@@ -375,8 +377,8 @@ impl RiccatiBackend {
             *y += d;
         }
         for i in 0..mi {
-            v.s[i] = (v.s[i] + v.ds[i]).abs().max(floor);
-            v.z[i] = (v.z[i] + v.dz[i]).abs().max(floor);
+            v.s[i] = (v.s[i] + v.ds[i]).abs().max(START_FLOOR);
+            v.z[i] = (v.z[i] + v.dz[i]).abs().max(START_FLOOR);
         }
         Ok(())
     }
@@ -397,14 +399,14 @@ impl RiccatiBackend {
         } else {
             0.0
         };
-        // Predictor: the affine-scaling direction.
+        // Predictor: the affine-scaling direction (its multiplier step is not needed).
         {
             let v = &mut self.v;
             for i in 0..mi {
                 v.rc[i] = v.s[i] * v.z[i];
             }
         }
-        self.newton(qp)?;
+        self.newton(qp, false)?;
         let v = &mut self.v;
         let alpha_aff = max_step(&v.z, &v.dz, max_step(&v.s, &v.ds, 1.0));
         let mut mu_aff = 0.0;
@@ -422,7 +424,7 @@ impl RiccatiBackend {
         for i in 0..mi {
             v.rc[i] = v.s[i] * v.z[i] + v.ds_aff[i] * v.dz_aff[i] - sigma * mu;
         }
-        self.newton(qp)?;
+        self.newton(qp, true)?;
         let v = &mut self.v;
         let mut alpha_max = max_step(&v.z, &v.dz, max_step(&v.s, &v.ds, f64::INFINITY));
         if alpha_max < 0.5 * alpha_aff.min(1.0) || alpha_max < 1e-3 {
@@ -435,7 +437,7 @@ impl RiccatiBackend {
             for i in 0..mi {
                 v.rc[i] = v.s[i] * v.z[i] - sigma * mu;
             }
-            self.newton(qp)?;
+            self.newton(qp, true)?;
             let v = &mut self.v;
             let alpha_c = max_step(&v.z, &v.dz, max_step(&v.s, &v.ds, f64::INFINITY));
             if alpha_c > alpha_max {
@@ -449,7 +451,6 @@ impl RiccatiBackend {
         }
         let v = &mut self.v;
         let alpha = (STEP_FRACTION * alpha_max).min(1.0);
-        self.trace = (alpha, sigma);
         if !(alpha > 1e-12) {
             return Ok(false);
         }
@@ -468,7 +469,7 @@ impl RiccatiBackend {
 
     /// Solves one Newton system for the complementarity target in `rc` (the factorisation
     /// and offsets are set): `dx`, `dy` from the recursion, then `ds`, `dz`.
-    fn newton(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
+    fn newton(&mut self, qp: &QpProblem<'_>, duals: bool) -> Result<(), Fault> {
         let me = qp.n_eq;
         let v = &mut self.v;
         let mi = v.s.len();
@@ -478,7 +479,7 @@ impl RiccatiBackend {
         v.g.copy_from_slice(&v.rd);
         self.stages.ineq_tr_mul_add(&v.vv, &mut v.g);
         self.stages.gather(&v.g, &v.w)?;
-        self.stages.solve(&v.w, &mut v.dx, &mut v.dy)?;
+        self.stages.solve(&v.w, &mut v.dx, duals.then_some(&mut v.dy[..]))?;
         self.stages.ineq_mul(&v.dx, &mut v.rowbuf[me..]);
         for i in 0..mi {
             let gdx = v.rowbuf[me + i];

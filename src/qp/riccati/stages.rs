@@ -166,8 +166,7 @@ impl Stages {
     }
 
     /// Reads `qp` into the stage representation, checking that it fits.
-    #[inline(never)]
-    pub(super) fn build(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
+        pub(super) fn build(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
         let l = qp.layout.ok_or("the QP has no stage layout")?;
         let n = l.stages;
         let n_var = qp.p.n;
@@ -659,8 +658,7 @@ impl Stages {
 
     /// Writes the gradient `g` of the reduced Newton system (one entry per QP column) into
     /// the stages and eliminates the slacks from it with the weights `w`.
-    #[inline(never)]
-    pub(super) fn gather(&mut self, g: &[f64], w: &[f64]) -> Result<(), Fault> {
+        pub(super) fn gather(&mut self, g: &[f64], w: &[f64]) -> Result<(), Fault> {
         for k in 1..=self.n {
             self.g[k] = Vw::zeros();
         }
@@ -708,8 +706,12 @@ impl Stages {
 
     /// Backward and forward passes for the gathered right-hand side; the step's columns go to
     /// `dx` and the equality rows' multipliers to `dy`.
-    #[inline(never)]
-    pub(super) fn solve(&mut self, w: &[f64], dx: &mut [f64], dy: &mut [f64]) -> Result<(), Fault> {
+        pub(super) fn solve(
+        &mut self,
+        w: &[f64],
+        dx: &mut [f64],
+        dy: Option<&mut [f64]>,
+    ) -> Result<(), Fault> {
         let n = self.n;
         self.pv[n] = self.g[n].fixed_rows::<NX>(0).into_owned();
         for k in (1..n).rev() {
@@ -746,15 +748,17 @@ impl Stages {
             self.us[k] = u;
             self.xs[k + 1] = self.step(k, &self.xs[k], u, &self.c[k]);
         }
-        for k in 1..=n {
-            self.lam[k] = p_mul(&self.lp[k], &self.xs[k]) + self.pv[k];
-        }
         if self.xs[n].iter().any(|v| !v.is_finite()) {
             return Err("a non-finite Newton step");
         }
-        for i in 0..n {
-            for r in 0..3 {
-                dy[3 * i + r] = -self.lam[i + 1][r] / self.dyn_d[i][r];
+        if let Some(dy) = dy {
+            for k in 1..=n {
+                self.lam[k] = p_mul(&self.lp[k], &self.xs[k]) + self.pv[k];
+            }
+            for i in 0..n {
+                for r in 0..3 {
+                    dy[3 * i + r] = -self.lam[i + 1][r] / self.dyn_d[i][r];
+                }
             }
         }
         for (col, out) in dx.iter_mut().enumerate().take(self.n_var) {
@@ -770,8 +774,7 @@ impl Stages {
     }
 
     /// The slack's step recovered from its stage's step.
-    #[inline(never)]
-    fn slack_step(&self, s: usize, w: &[f64]) -> f64 {
+        fn slack_step(&self, s: usize, w: &[f64]) -> f64 {
         let mut acc = self.slack_g[s];
         if self.slack_stage[s] != NONE {
             let st = self.slack_stage[s] as usize;
