@@ -129,6 +129,11 @@ impl QpBackend for Compare {
                 d.both += 1;
                 compare(qp, out, &self.other, d);
             } else {
+                if d.riccati_failures.len() == 1 && std::env::var_os("DEBUG_FIRST").is_some() {
+                    std::env::set_var("TRACTRIX_QP_TRACE", "1");
+                    let _ = self.riccati.solve(qp, &mut self.other);
+                    std::env::remove_var("TRACTRIX_QP_TRACE");
+                }
                 d.riccati_failures.push(format!(
                     "{sr:?} after {} iterations ({:?})",
                     self.other.iterations,

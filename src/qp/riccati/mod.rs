@@ -108,10 +108,14 @@ struct Vectors {
     dy_alt: Vec<f64>,
     ds_alt: Vec<f64>,
     dz_alt: Vec<f64>,
+    /// Correction of iterative refinement.
+    dx_ref: Vec<f64>,
+    dy_ref: Vec<f64>,
     /// Norms of the data and of the last `A'(y, z)`.
     norm_b: f64,
     norm_q: f64,
     norm_aty: f64,
+    dual_scale: f64,
 }
 
 fn fill(v: &mut Vec<f64>, n: usize, value: f64) {
@@ -141,6 +145,17 @@ fn sym_mul(p: &CscMatrix, x: &[f64], out: &mut [f64]) {
     }
 }
 
+/// `out = A' y`.
+fn tr_mul(a: &CscMatrix, y: &[f64], out: &mut [f64]) {
+    for (c, o) in out.iter_mut().enumerate().take(a.n) {
+        let mut acc = 0.0;
+        for k in a.colptr[c]..a.colptr[c + 1] {
+            acc += a.nzval[k] * y[a.rowval[k]];
+        }
+        *o = acc;
+    }
+}
+
 /// Largest step in (0, 1] that keeps `v + alpha dv >= 0`.
 fn max_step(v: &[f64], dv: &[f64], mut alpha: f64) -> f64 {
     for (&a, &d) in v.iter().zip(dv) {
@@ -150,6 +165,10 @@ fn max_step(v: &[f64], dv: &[f64], mut alpha: f64) -> f64 {
     }
     alpha
 }
+
+/// A Newton step is refined when its stationarity residual exceeds this fraction of the
+/// tolerance (in the dual residual's scale).
+const REFINE_FRACTION: f64 = 0.1;
 
 /// Least slack and multiplier of the first iterate.
 const START_FLOOR: f64 = 1.0;
@@ -215,6 +234,8 @@ impl RiccatiBackend {
         fill(&mut v.dx, n, 0.0);
         fill(&mut v.dx_alt, n, 0.0);
         fill(&mut v.dy_alt, me, 0.0);
+        fill(&mut v.dx_ref, n, 0.0);
+        fill(&mut v.dy_ref, me, 0.0);
         fill(&mut v.re, me, 0.0);
         fill(&mut v.dy, me, 0.0);
         fill(&mut v.ax, m, 0.0);
@@ -251,6 +272,9 @@ impl RiccatiBackend {
             let worst = meas.primal.max(meas.dual).max(meas.gap);
             if !worst.is_finite() {
                 return Err("non-finite iterates");
+            }
+            if std::env::var_os("TRACTRIX_QP_TRACE").is_some() {
+                eprintln!("it {iterations:3} primal {:.2e} dual {:.2e} gap {:.2e} mu {:.2e}", meas.primal, meas.dual, meas.gap, dot(&self.v.s, &self.v.z) / self.v.s.len().max(1) as f64);
             }
             if worst <= tol {
                 status = QpStatus::Solved;
@@ -331,6 +355,7 @@ impl RiccatiBackend {
         v.norm_aty = n_aty;
         let primal_scale = 1.0_f64.max(v.norm_b).max(n_ax).max(n_s);
         let dual_scale = 1.0_f64.max(v.norm_q).max(n_px).max(n_aty);
+        v.dual_scale = dual_scale;
         Measures {
             primal: n_res / primal_scale,
             dual: n_rd / dual_scale,
@@ -451,6 +476,9 @@ impl RiccatiBackend {
         }
         let v = &mut self.v;
         let alpha = (STEP_FRACTION * alpha_max).min(1.0);
+        if std::env::var_os("TRACTRIX_QP_TRACE").is_some() {
+            eprintln!("   alpha_aff {alpha_aff:.2e} sigma {sigma:.2e} alpha {alpha:.2e}");
+        }
         if !(alpha > 1e-12) {
             return Ok(false);
         }
@@ -485,6 +513,51 @@ impl RiccatiBackend {
             let gdx = v.rowbuf[me + i];
             v.ds[i] = -v.ri[i] - gdx;
             v.dz[i] = v.w[i] * gdx + v.vv[i];
+        }
+        if duals {
+            self.refine(qp)?;
+        }
+        Ok(())
+    }
+
+    /// One step of iterative refinement on the stationarity block of the Newton system.
+    /// Recovering `dz = W G dx + ...` multiplies the error of `G dx` by barrier weights that
+    /// reach 1e15 and more near the solution; the resulting error in `P dx + A'(dy, dz)`
+    /// would otherwise put a floor under the dual residual well above the tolerance.
+    fn refine(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
+        let me = qp.n_eq;
+        let v = &mut self.v;
+        let mi = v.s.len();
+        sym_mul(qp.p, &v.dx, &mut v.px);
+        v.rowbuf[..me].copy_from_slice(&v.dy);
+        v.rowbuf[me..].copy_from_slice(&v.dz);
+        tr_mul(qp.a, &v.rowbuf, &mut v.aty);
+        let mut worst = 0.0_f64;
+        for i in 0..v.g.len() {
+            let r = v.px[i] + v.aty[i] + v.rd[i];
+            v.g[i] = r;
+            worst = worst.max(r.abs());
+        }
+        if !(worst > REFINE_FRACTION * self.tolerance * v.dual_scale) {
+            return Ok(());
+        }
+        // The correction solves the same system with the stationarity residual as its only
+        // right-hand side.
+        self.stages.zero_offsets();
+        self.stages.gather(&v.g, &v.w)?;
+        self.stages.solve(&v.w, &mut v.dx_ref, Some(&mut v.dy_ref[..]))?;
+        self.stages.set_offsets(&v.re);
+        self.stages.ineq_mul(&v.dx_ref, &mut v.rowbuf[me..]);
+        for (d, c) in v.dx.iter_mut().zip(&v.dx_ref) {
+            *d += c;
+        }
+        for (d, c) in v.dy.iter_mut().zip(&v.dy_ref) {
+            *d += c;
+        }
+        for i in 0..mi {
+            let gdx = v.rowbuf[me + i];
+            v.ds[i] -= gdx;
+            v.dz[i] += v.w[i] * gdx;
         }
         Ok(())
     }

@@ -704,6 +704,13 @@ impl Stages {
         }
     }
 
+    /// Zero dynamics offsets (a step that keeps `E dx = 0`).
+    pub(super) fn zero_offsets(&mut self) {
+        for c in &mut self.c {
+            *c = Vx::zeros();
+        }
+    }
+
     /// Backward and forward passes for the gathered right-hand side; the step's columns go to
     /// `dx` and the equality rows' multipliers to `dy`.
         pub(super) fn solve(
