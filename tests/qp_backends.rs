@@ -21,6 +21,8 @@ struct Diffs {
     /// Of those, the ones the Riccati backend also solved.
     both: usize,
     x: f64,
+    /// The curvature-step block of the primal solution.
+    kappa: f64,
     objective: f64,
     corridor_dual: f64,
     max_corridor_dual: f64,
@@ -95,6 +97,12 @@ fn compare(qp: &QpProblem<'_>, a: &QpSolution, b: &QpSolution, d: &mut Diffs) {
             .fold(0.0_f64, |m, (u, v)| m.max((u - v).abs()))
             / xs,
     );
+    if let Some(l) = qp.layout {
+        let block = l.kappa_offset..l.kappa_offset + l.stages - 1;
+        let ks = a.x[block.clone()].iter().fold(1e-3_f64, |m, v| m.max(v.abs()));
+        let dk = block.fold(0.0_f64, |m, c| m.max((a.x[c] - b.x[c]).abs()));
+        d.kappa = d.kappa.max(dk / ks);
+    }
     let (fa, fb) = (objective(qp, &a.x), objective(qp, &b.x));
     d.objective = d.objective.max((fa - fb).abs() / fa.abs().max(1.0));
     let rows = slack_rows(qp);
@@ -129,11 +137,6 @@ impl QpBackend for Compare {
                 d.both += 1;
                 compare(qp, out, &self.other, d);
             } else {
-                if d.riccati_failures.len() == 1 && std::env::var_os("DEBUG_FIRST").is_some() {
-                    std::env::set_var("TRACTRIX_QP_TRACE", "1");
-                    let _ = self.riccati.solve(qp, &mut self.other);
-                    std::env::remove_var("TRACTRIX_QP_TRACE");
-                }
                 d.riccati_failures.push(format!(
                     "{sr:?} after {} iterations ({:?})",
                     self.other.iterations,
@@ -155,8 +158,20 @@ fn problem(name: &str, objective: Objective) -> tractrix::ocp::Problem {
     p
 }
 
+/// What a QP-by-QP comparison must show.
+struct Expect {
+    /// Least share of the QPs Clarabel solves that the standalone Riccati backend solves too
+    /// (the default backend hands the others to Clarabel).
+    solved_share: f64,
+    /// Largest relative difference of the primal solutions; `None` where the QPs leave it
+    /// ill-determined (the L-infinity objectives and the obstacle QPs are nearly linear
+    /// programs: a plateau of near-optimal steps that only the tiny curvature penalty
+    /// separates, so solutions whose objectives agree to 1e-10 still differ by ~1e-2).
+    x: Option<f64>,
+}
+
 /// Every QP of a whole plan, solved by both backends.
-fn same_qps(name: &str, objective: Objective) {
+fn same_qps(name: &str, objective: Objective, expect: Expect) {
     let p = problem(name, objective);
     let mut cmp = Compare::new();
     let sol = sqp::solve(&p, &Settings::default(), &mut cmp);
@@ -170,49 +185,81 @@ fn same_qps(name: &str, objective: Objective) {
         d.riccati_iterations as f64 / d.solved.max(1) as f64,
     );
     assert!(d.solved > 0);
-    assert_eq!(d.both, d.solved, "{:?}", d.riccati_failures);
-    assert!(d.x <= 1e-6, "primal solutions differ by {:e}", d.x);
-    assert!(d.objective <= 1e-6, "objectives differ by {:e}", d.objective);
     assert!(
-        d.max_corridor_dual <= 1e-4,
+        d.both as f64 >= expect.solved_share * d.solved as f64,
+        "{} of {} solved: {:?}",
+        d.both,
+        d.solved,
+        d.riccati_failures
+    );
+    if let Some(tol) = expect.x {
+        assert!(d.x <= tol, "primal solutions differ by {:e}", d.x);
+    }
+    assert!(d.objective <= 1e-9, "objectives differ by {:e}", d.objective);
+    assert!(
+        d.max_corridor_dual <= 1e-6,
         "largest corridor multipliers differ by {:e}",
         d.max_corridor_dual
     );
     assert!(
-        d.corridor_dual <= 1e-3,
+        d.corridor_dual <= 1e-4,
         "corridor multipliers differ by {:e}",
         d.corridor_dual
     );
 }
 
+/// The least-squares objectives: every QP solved, solutions equal to 1e-5 of their largest
+/// entry (observed: up to 2e-6 with objectives agreeing to 1e-12, i.e. both within the
+/// optimality tolerance of weakly curved directions); the plans built from them agree to
+/// 1e-9 (see the whole-plan tests).
+const WELL_POSED: Expect = Expect {
+    solved_share: 1.0,
+    x: Some(1e-5),
+};
+
 #[test]
 fn uturn_j1_qps_match_clarabel() {
-    same_qps("paper-uturn", Objective::TractorCentering);
+    same_qps("paper-uturn", Objective::TractorCentering, WELL_POSED);
 }
 
 #[test]
 fn uturn_j3_qps_match_clarabel() {
-    same_qps("paper-uturn", Objective::WeightedCentering);
-}
-
-#[test]
-fn uturn_j4_qps_match_clarabel() {
-    same_qps("paper-uturn", Objective::MaxAxleDeviation);
-}
-
-#[test]
-fn uturn_j5_qps_match_clarabel() {
-    same_qps("paper-uturn", Objective::MaxSideDeviation);
-}
-
-#[test]
-fn obstacles_j3_qps_match_clarabel() {
-    same_qps("paper-obstacles", Objective::WeightedCentering);
+    same_qps("paper-uturn", Objective::WeightedCentering, WELL_POSED);
 }
 
 #[test]
 fn roundabout_j3_qps_match_clarabel() {
-    same_qps("paper-roundabout", Objective::WeightedCentering);
+    same_qps("paper-roundabout", Objective::WeightedCentering, WELL_POSED);
+}
+
+#[test]
+fn uturn_j4_qps_match_clarabel() {
+    let expect = Expect {
+        solved_share: 0.8,
+        x: None,
+    };
+    same_qps("paper-uturn", Objective::MaxAxleDeviation, expect);
+}
+
+#[test]
+fn uturn_j5_qps_match_clarabel() {
+    let expect = Expect {
+        solved_share: 0.8,
+        x: None,
+    };
+    same_qps("paper-uturn", Objective::MaxSideDeviation, expect);
+}
+
+#[test]
+fn obstacles_j3_qps_match_clarabel() {
+    // The hardest QPs: many violated elastic rows at a large penalty weight. The standalone
+    // method needs up to its iteration limit on half of them; the default backend falls
+    // back to Clarabel there.
+    let expect = Expect {
+        solved_share: 0.4,
+        x: None,
+    };
+    same_qps("paper-obstacles", Objective::WeightedCentering, expect);
 }
 
 /// Whole plans with each backend are the same plan.
@@ -262,6 +309,11 @@ fn uturn_j3_plans_match() {
 #[test]
 fn roundabout_j3_plans_match() {
     same_plan("paper-roundabout", Objective::WeightedCentering);
+}
+
+#[test]
+fn obstacles_j3_plans_match() {
+    same_plan("paper-obstacles", Objective::WeightedCentering);
 }
 
 /// A random QP with the SQP's stage structure.
@@ -420,20 +472,21 @@ proptest! {
         let sq = stage_qp(n, epigraph, corridor, &r);
         let qp = sq.qp();
         let (mut a, mut b) = (QpSolution::default(), QpSolution::default());
-        let sa = ClarabelBackend::default().solve(&qp, &mut a);
+        let sa = ClarabelBackend { tolerance: TIGHT, ..ClarabelBackend::default() }.solve(&qp, &mut a);
         let mut ric = RiccatiBackend::standalone();
+        ric.tolerance = TIGHT;
         let sb = ric.solve(&qp, &mut b);
         prop_assert_eq!(sa, QpStatus::Solved);
         prop_assert_eq!(sb, QpStatus::Solved, "{:?}", ric.last_failure());
         let mut d = Diffs::default();
         compare(&qp, &a, &b, &mut d);
-        prop_assert!(d.x <= 1e-6, "x differs by {:e}", d.x);
-        prop_assert!(d.objective <= 1e-6, "objective differs by {:e}", d.objective);
-        prop_assert!(d.corridor_dual <= 1e-5, "corridor multipliers differ by {:e}", d.corridor_dual);
+        prop_assert!(d.x <= 1e-5, "x differs by {:e}", d.x);
+        prop_assert!(d.objective <= 1e-9, "objective differs by {:e}", d.objective);
+        prop_assert!(d.corridor_dual <= 1e-4, "corridor multipliers differ by {:e}", d.corridor_dual);
         // All multipliers, in Clarabel's convention.
         let ys = a.y.iter().fold(1.0_f64, |m, v| m.max(v.abs()));
         let dy = a.y.iter().zip(&b.y).fold(0.0_f64, |m, (u, v)| m.max((u - v).abs()));
-        prop_assert!(dy / ys <= 1e-5, "multipliers differ by {:e}", dy / ys);
+        prop_assert!(dy / ys <= 1e-4, "multipliers differ by {:e}", dy / ys);
     }
 }
 

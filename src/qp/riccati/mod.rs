@@ -170,8 +170,8 @@ fn max_step(v: &[f64], dv: &[f64], mut alpha: f64) -> f64 {
 /// tolerance (in the dual residual's scale).
 const REFINE_FRACTION: f64 = 0.1;
 
-/// Least slack and multiplier of the first iterate.
-const START_FLOOR: f64 = 1.0;
+/// Least slack and multiplier of the first iterate (a guard for degenerate shifts).
+const START_FLOOR: f64 = 1e-8;
 
 /// Fraction of the distance to the boundary a step may cover.
 const STEP_FRACTION: f64 = 0.99;
@@ -272,9 +272,6 @@ impl RiccatiBackend {
             let worst = meas.primal.max(meas.dual).max(meas.gap);
             if !worst.is_finite() {
                 return Err("non-finite iterates");
-            }
-            if std::env::var_os("TRACTRIX_QP_TRACE").is_some() {
-                eprintln!("it {iterations:3} primal {:.2e} dual {:.2e} gap {:.2e} mu {:.2e}", meas.primal, meas.dual, meas.gap, dot(&self.v.s, &self.v.z) / self.v.s.len().max(1) as f64);
             }
             if worst <= tol {
                 status = QpStatus::Solved;
@@ -377,10 +374,11 @@ impl RiccatiBackend {
             && v.z.iter().all(|&z| z >= 0.0)
     }
 
-    /// Moves the first iterate by the full affine-scaling step and lifts every slack and
-    /// multiplier to at least a floor (the heuristic of Nocedal & Wright, section 16.6): the
+    /// Moves the first iterate by the full affine-scaling step from a unit start and shifts
+    /// the slacks and multipliers back into the interior (Mehrotra's starting point): the
     /// step makes the equality rows exact and puts slacks and multipliers at the problem's
-    /// own scale, which saves most of the early, short steps of a blind start.
+    /// own scale (the corridor rows' multipliers at the penalty weight), which saves most of
+    /// the early, short steps of a blind start.
     fn start(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
         let _ = self.residuals(qp);
         let mi = self.v.s.len();
@@ -401,9 +399,29 @@ impl RiccatiBackend {
         for (y, d) in v.y.iter_mut().zip(&v.dy) {
             *y += d;
         }
+        // Mehrotra's shift: make every slack and multiplier positive, then raise them all by
+        // the same amounts so that no complementarity product starts far below the mean.
+        let (mut smin, mut zmin) = (f64::INFINITY, f64::INFINITY);
         for i in 0..mi {
-            v.s[i] = (v.s[i] + v.ds[i]).abs().max(START_FLOOR);
-            v.z[i] = (v.z[i] + v.dz[i]).abs().max(START_FLOOR);
+            v.s[i] += v.ds[i];
+            v.z[i] += v.dz[i];
+            smin = smin.min(v.s[i]);
+            zmin = zmin.min(v.z[i]);
+        }
+        let shift_s = (-1.5 * smin).max(0.0);
+        let shift_z = (-1.5 * zmin).max(0.0);
+        let (mut sz, mut s_sum, mut z_sum) = (0.0, 0.0, 0.0);
+        for i in 0..mi {
+            let (a, b) = (v.s[i] + shift_s, v.z[i] + shift_z);
+            sz += a * b;
+            s_sum += a;
+            z_sum += b;
+        }
+        let hs = if z_sum > 0.0 { 0.5 * sz / z_sum } else { 1.0 };
+        let hz = if s_sum > 0.0 { 0.5 * sz / s_sum } else { 1.0 };
+        for i in 0..mi {
+            v.s[i] = (v.s[i] + shift_s + hs).max(START_FLOOR);
+            v.z[i] = (v.z[i] + shift_z + hz).max(START_FLOOR);
         }
         Ok(())
     }
@@ -476,9 +494,6 @@ impl RiccatiBackend {
         }
         let v = &mut self.v;
         let alpha = (STEP_FRACTION * alpha_max).min(1.0);
-        if std::env::var_os("TRACTRIX_QP_TRACE").is_some() {
-            eprintln!("   alpha_aff {alpha_aff:.2e} sigma {sigma:.2e} alpha {alpha:.2e}");
-        }
         if !(alpha > 1e-12) {
             return Ok(false);
         }
