@@ -77,8 +77,7 @@ fn slack_rows(qp: &QpProblem<'_>) -> Vec<usize> {
                 let r = qp.a.rowval[k];
                 // The corridor row, not the slack's own bound row.
                 let others = (0..qp.a.n).any(|cc| {
-                    cc != c
-                        && (qp.a.colptr[cc]..qp.a.colptr[cc + 1]).any(|kk| qp.a.rowval[kk] == r)
+                    cc != c && (qp.a.colptr[cc]..qp.a.colptr[cc + 1]).any(|kk| qp.a.rowval[kk] == r)
                 });
                 if others {
                     rows.push(r);
@@ -99,7 +98,9 @@ fn compare(qp: &QpProblem<'_>, a: &QpSolution, b: &QpSolution, d: &mut Diffs) {
     );
     if let Some(l) = qp.layout {
         let block = l.kappa_offset..l.kappa_offset + l.stages - 1;
-        let ks = a.x[block.clone()].iter().fold(1e-3_f64, |m, v| m.max(v.abs()));
+        let ks = a.x[block.clone()]
+            .iter()
+            .fold(1e-3_f64, |m, v| m.max(v.abs()));
         let dk = block.fold(0.0_f64, |m, c| m.max((a.x[c] - b.x[c]).abs()));
         d.kappa = d.kappa.max(dk / ks);
     }
@@ -114,9 +115,7 @@ fn compare(qp: &QpProblem<'_>, a: &QpSolution, b: &QpSolution, d: &mut Diffs) {
     let (ma, mb) = rows.iter().fold((0.0_f64, 0.0_f64), |(p, q), &r| {
         (p.max(a.y[r]), q.max(b.y[r]))
     });
-    d.max_corridor_dual = d
-        .max_corridor_dual
-        .max((ma - mb).abs() / ma.abs().max(1.0));
+    d.max_corridor_dual = d.max_corridor_dual.max((ma - mb).abs() / ma.abs().max(1.0));
 }
 
 impl QpBackend for Compare {
@@ -195,7 +194,11 @@ fn same_qps(name: &str, objective: Objective, expect: Expect) {
     if let Some(tol) = expect.x {
         assert!(d.x <= tol, "primal solutions differ by {:e}", d.x);
     }
-    assert!(d.objective <= 1e-9, "objectives differ by {:e}", d.objective);
+    assert!(
+        d.objective <= 1e-9,
+        "objectives differ by {:e}",
+        d.objective
+    );
     assert!(
         d.max_corridor_dual <= 1e-6,
         "largest corridor multipliers differ by {:e}",
@@ -412,8 +415,7 @@ fn stage_qp(n: usize, epigraph: bool, corridor: usize, r: &[f64]) -> StageQp {
             let g = [1.0, 0.5 * next(), 0.5 * next()];
             let e = next();
             for sign in [1.0, -1.0] {
-                let mut ent: Vec<(usize, f64)> =
-                    (0..3).map(|c| (zi(i, c), sign * g[c])).collect();
+                let mut ent: Vec<(usize, f64)> = (0..3).map(|c| (zi(i, c), sign * g[c])).collect();
                 ent.push((t, -1.0));
                 rows.push((ent, -sign * e));
             }
@@ -492,7 +494,9 @@ proptest! {
 
 #[test]
 fn contradictory_bounds_are_not_solved() {
-    let r: Vec<f64> = (0..64).map(|i| ((i * 37 % 64) as f64 / 32.0) - 1.0).collect();
+    let r: Vec<f64> = (0..64)
+        .map(|i| ((i * 37 % 64) as f64 / 32.0) - 1.0)
+        .collect();
     let mut sq = stage_qp(4, false, 3, &r);
     // dkappa_1 <= -1 and -dkappa_1 <= -1 cannot both hold... with the bound rows of dkappa_1
     // (the first two inequality rows) turned into dkappa_1 <= -1 and dkappa_1 >= 1.
@@ -508,7 +512,9 @@ fn contradictory_bounds_are_not_solved() {
 
 #[test]
 fn qps_outside_the_stage_structure_fail_cleanly() {
-    let r: Vec<f64> = (0..64).map(|i| ((i * 13 % 64) as f64 / 32.0) - 1.0).collect();
+    let r: Vec<f64> = (0..64)
+        .map(|i| ((i * 13 % 64) as f64 / 32.0) - 1.0)
+        .collect();
     let sq = stage_qp(5, true, 4, &r);
     let mut out = QpSolution::default();
     let mut ric = RiccatiBackend::standalone();
@@ -546,4 +552,3 @@ fn qps_outside_the_stage_structure_fail_cleanly() {
     // The same backend still solves a good QP afterwards.
     assert_eq!(ric.solve(&sq.qp(), &mut out), QpStatus::Solved);
 }
-

@@ -4,8 +4,8 @@ use anyhow::{bail, Result};
 use clap::Args;
 use serde::Serialize;
 use tractrix::ocp::Objective;
-use tractrix::scenario::{builtin, Scenario, SegmentFile};
 use tractrix::qp::QpChoice;
+use tractrix::scenario::{builtin, Scenario, SegmentFile};
 use tractrix::sqp::{self, Settings};
 
 #[derive(Args, Clone, Debug)]

@@ -3,7 +3,9 @@
 //! The SQP states each subproblem as
 //! `minimise 1/2 x'Px + q'x  subject to  A_eq x = b_eq,  A_in x <= b_in`
 //! with `P` symmetric positive semidefinite, stored as its upper triangle. Backends implement
-//! [`QpBackend`]; [`ClarabelBackend`] is the reference one.
+//! [`QpBackend`]; [`ClarabelBackend`] is the general reference, [`RiccatiBackend`] the
+//! stage-wise one that exploits the SQP's structure ([`StageLayout`]); [`QpChoice`] selects
+//! one.
 
 mod clarabel_backend;
 mod riccati;
@@ -75,9 +77,11 @@ pub struct QpSolution {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum QpChoice {
     /// [`ClarabelBackend`], the general sparse reference.
-    #[default]
     Clarabel,
-    /// [`RiccatiBackend`], the stage-wise interior-point method.
+    /// [`RiccatiBackend`], the stage-wise interior-point method (with Clarabel as the
+    /// fallback on the QPs it does not solve), the default: the same plans, several times
+    /// faster.
+    #[default]
     Riccati,
 }
 

@@ -14,7 +14,6 @@
 
 mod stages;
 
-
 use super::{ClarabelBackend, CscMatrix, QpBackend, QpProblem, QpSolution, QpStatus};
 use stages::{Fault, Stages};
 
@@ -364,7 +363,7 @@ impl RiccatiBackend {
     fn primal_infeasible(&self, qp: &QpProblem<'_>) -> bool {
         let v = &self.v;
         let scale = norm_inf(&v.y).max(norm_inf(&v.z));
-        if !(scale > 0.0) {
+        if scale.is_nan() || scale <= 0.0 {
             return false;
         }
         let me = qp.n_eq;
@@ -494,7 +493,7 @@ impl RiccatiBackend {
         }
         let v = &mut self.v;
         let alpha = (STEP_FRACTION * alpha_max).min(1.0);
-        if !(alpha > 1e-12) {
+        if alpha.is_nan() || alpha <= 1e-12 {
             return Ok(false);
         }
         for (x, d) in v.x.iter_mut().zip(&v.dx) {
@@ -522,7 +521,8 @@ impl RiccatiBackend {
         v.g.copy_from_slice(&v.rd);
         self.stages.ineq_tr_mul_add(&v.vv, &mut v.g);
         self.stages.gather(&v.g, &v.w)?;
-        self.stages.solve(&v.w, &mut v.dx, duals.then_some(&mut v.dy[..]))?;
+        self.stages
+            .solve(&v.w, &mut v.dx, duals.then_some(&mut v.dy[..]))?;
         self.stages.ineq_mul(&v.dx, &mut v.rowbuf[me..]);
         for i in 0..mi {
             let gdx = v.rowbuf[me + i];
@@ -553,14 +553,15 @@ impl RiccatiBackend {
             v.g[i] = r;
             worst = worst.max(r.abs());
         }
-        if !(worst > REFINE_FRACTION * self.tolerance * v.dual_scale) {
+        if worst.is_nan() || worst <= REFINE_FRACTION * self.tolerance * v.dual_scale {
             return Ok(());
         }
         // The correction solves the same system with the stationarity residual as its only
         // right-hand side.
         self.stages.zero_offsets();
         self.stages.gather(&v.g, &v.w)?;
-        self.stages.solve(&v.w, &mut v.dx_ref, Some(&mut v.dy_ref[..]))?;
+        self.stages
+            .solve(&v.w, &mut v.dx_ref, Some(&mut v.dy_ref[..]))?;
         self.stages.set_offsets(&v.re);
         self.stages.ineq_mul(&v.dx_ref, &mut v.rowbuf[me..]);
         for (d, c) in v.dx.iter_mut().zip(&v.dx_ref) {

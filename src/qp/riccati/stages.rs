@@ -166,7 +166,7 @@ impl Stages {
     }
 
     /// Reads `qp` into the stage representation, checking that it fits.
-        pub(super) fn build(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
+    pub(super) fn build(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
         let l = qp.layout.ok_or("the QP has no stage layout")?;
         let n = l.stages;
         let n_var = qp.p.n;
@@ -380,7 +380,11 @@ impl Stages {
     fn read_hessian(&mut self, p: &CscMatrix) -> Result<(), Fault> {
         let n = self.n;
         resize(&mut self.hp, n + 1, Mw::zeros());
-        resize(&mut self.slack_pdiag, self.layout.map_or(0, |l| l.slacks), 0.0);
+        resize(
+            &mut self.slack_pdiag,
+            self.layout.map_or(0, |l| l.slacks),
+            0.0,
+        );
         resize(&mut self.kappa_diag, n + 1, 0.0);
         resize(&mut self.kappa_off, n + 1, 0.0);
         let mut idx = [0usize; 2];
@@ -658,7 +662,7 @@ impl Stages {
 
     /// Writes the gradient `g` of the reduced Newton system (one entry per QP column) into
     /// the stages and eliminates the slacks from it with the weights `w`.
-        pub(super) fn gather(&mut self, g: &[f64], w: &[f64]) -> Result<(), Fault> {
+    pub(super) fn gather(&mut self, g: &[f64], w: &[f64]) -> Result<(), Fault> {
         for k in 1..=self.n {
             self.g[k] = Vw::zeros();
         }
@@ -713,7 +717,7 @@ impl Stages {
 
     /// Backward and forward passes for the gathered right-hand side; the step's columns go to
     /// `dx` and the equality rows' multipliers to `dy`.
-        pub(super) fn solve(
+    pub(super) fn solve(
         &mut self,
         w: &[f64],
         dx: &mut [f64],
@@ -781,7 +785,7 @@ impl Stages {
     }
 
     /// The slack's step recovered from its stage's step.
-        fn slack_step(&self, s: usize, w: &[f64]) -> f64 {
+    fn slack_step(&self, s: usize, w: &[f64]) -> f64 {
         let mut acc = self.slack_g[s];
         if self.slack_stage[s] != NONE {
             let st = self.slack_stage[s] as usize;
@@ -833,7 +837,7 @@ fn psd_cholesky<const D: usize>(m: &[[f64; D]; D]) -> [[f64; D]; D] {
         for k in 0..j {
             d -= l[j][k] * l[j][k];
         }
-        if !(d > 1e-13 * m[j][j].abs()) || d <= 0.0 {
+        if d.is_nan() || d <= 1e-13 * m[j][j].abs() {
             continue;
         }
         let r = d.sqrt();
