@@ -115,11 +115,18 @@ struct Vectors {
     norm_q: f64,
     norm_aty: f64,
     dual_scale: f64,
+    /// The last scaled dual residual.
+    dual_measure: f64,
 }
 
 fn fill(v: &mut Vec<f64>, n: usize, value: f64) {
     v.clear();
     v.resize(n, value);
+}
+
+/// Sets the length of a buffer that is overwritten before it is read.
+fn grow(v: &mut Vec<f64>, n: usize) {
+    v.resize(n, 0.0);
 }
 
 fn norm_inf(v: &[f64]) -> f64 {
@@ -168,6 +175,9 @@ fn max_step(v: &[f64], dv: &[f64], mut alpha: f64) -> f64 {
 /// A Newton step is refined when its stationarity residual exceeds this fraction of the
 /// tolerance (in the dual residual's scale).
 const REFINE_FRACTION: f64 = 0.1;
+
+/// Newton steps are refined once the scaled dual residual is below this.
+const REFINE_FROM: f64 = 1e-6;
 
 /// Least slack and multiplier of the first iterate (a guard for degenerate shifts).
 const START_FLOOR: f64 = 1e-8;
@@ -224,25 +234,30 @@ impl RiccatiBackend {
         let me = qp.n_eq;
         let mi = m - me;
         let v = &mut self.v;
+        // Only the iterate needs initial values; every other buffer is written before it is
+        // read, so it only has to be long enough.
         fill(&mut v.x, n, 0.0);
         fill(&mut v.y, me, 0.0);
-        fill(&mut v.rd, n, 0.0);
-        fill(&mut v.px, n, 0.0);
-        fill(&mut v.aty, n, 0.0);
-        fill(&mut v.g, n, 0.0);
-        fill(&mut v.dx, n, 0.0);
-        fill(&mut v.dx_alt, n, 0.0);
-        fill(&mut v.dy_alt, me, 0.0);
-        fill(&mut v.dx_ref, n, 0.0);
-        fill(&mut v.dy_ref, me, 0.0);
-        fill(&mut v.re, me, 0.0);
-        fill(&mut v.dy, me, 0.0);
-        fill(&mut v.ax, m, 0.0);
-        fill(&mut v.rowbuf, m, 0.0);
-        v.norm_b = norm_inf(qp.b);
-        v.norm_q = norm_inf(qp.q);
         fill(&mut v.s, mi, 1.0);
         fill(&mut v.z, mi, 1.0);
+        v.norm_b = norm_inf(qp.b);
+        v.norm_q = norm_inf(qp.q);
+        for vec in [
+            &mut v.rd,
+            &mut v.px,
+            &mut v.aty,
+            &mut v.g,
+            &mut v.dx,
+            &mut v.dx_alt,
+            &mut v.dx_ref,
+        ] {
+            grow(vec, n);
+        }
+        for vec in [&mut v.re, &mut v.dy, &mut v.dy_alt, &mut v.dy_ref] {
+            grow(vec, me);
+        }
+        grow(&mut v.ax, m);
+        grow(&mut v.rowbuf, m);
         for vec in [
             &mut v.ri,
             &mut v.w,
@@ -255,7 +270,7 @@ impl RiccatiBackend {
             &mut v.ds_alt,
             &mut v.dz_alt,
         ] {
-            fill(vec, mi, 0.0);
+            grow(vec, mi);
         }
         // Start from x = 0 with every slack at least 1 and unit multipliers: the infeasible
         // start needs no phase one, and a unit scale suits the SQP's rows (metres and 1/m).
@@ -352,6 +367,7 @@ impl RiccatiBackend {
         let primal_scale = 1.0_f64.max(v.norm_b).max(n_ax).max(n_s);
         let dual_scale = 1.0_f64.max(v.norm_q).max(n_px).max(n_aty);
         v.dual_scale = dual_scale;
+        v.dual_measure = n_rd / dual_scale;
         Measures {
             primal: n_res / primal_scale,
             dual: n_rd / dual_scale,
@@ -529,7 +545,9 @@ impl RiccatiBackend {
             v.ds[i] = -v.ri[i] - gdx;
             v.dz[i] = v.w[i] * gdx + v.vv[i];
         }
-        if duals {
+        // Early iterates are far from the tolerance; refinement only pays once the dual
+        // residual approaches it.
+        if duals && self.v.dual_measure <= REFINE_FROM {
             self.refine(qp)?;
         }
         Ok(())

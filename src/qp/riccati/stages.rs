@@ -89,8 +89,14 @@ pub(super) struct Stages {
     /// Scratch for splitting the curvature steps' diagonal between neighbouring stages.
     kappa_diag: Vec<f64>,
     kappa_off: Vec<f64>,
-    /// Stage Hessians with the barrier terms.
-    h: Vec<Mw>,
+    /// Inequality rows without a slack, and slacks, grouped by stage.
+    stage_row_ptr: Vec<usize>,
+    stage_rows: Vec<u32>,
+    stage_slack_ptr: Vec<usize>,
+    stage_slacks: Vec<u32>,
+    /// For a slack with one coupled row: that row and its effective weight.
+    slack_single: Vec<u32>,
+    slack_eff: Vec<f64>,
     /// Riccati factors: value-function Hessians, feedback gains, input pivots.
     lp: Vec<Tri>,
     kg: Vec<Vx>,
@@ -111,6 +117,13 @@ pub(super) struct Stages {
 #[inline]
 fn resize<T: Clone>(v: &mut Vec<T>, n: usize, value: T) {
     v.clear();
+    v.resize(n, value);
+}
+
+/// Sets the length of a buffer that every use overwrites before reading it, without
+/// clearing what it holds.
+#[inline]
+fn grow<T: Clone>(v: &mut Vec<T>, n: usize, value: T) {
     v.resize(n, value);
 }
 
@@ -206,19 +219,21 @@ impl Stages {
         self.read_slacks(qp.a)?;
         self.read_hessian(qp.p)?;
         let m = n + 1;
-        resize(&mut self.h, m, Mw::zeros());
-        resize(&mut self.lp, m, [[0.0; NX]; NX]);
-        resize(&mut self.kg, m, Vx::zeros());
-        resize(&mut self.quu, m, 0.0);
-        resize(&mut self.g, m, Vw::zeros());
-        resize(&mut self.c, m, Vx::zeros());
-        resize(&mut self.pv, m, Vx::zeros());
-        resize(&mut self.kff, m, 0.0);
-        resize(&mut self.xs, m + 1, Vx::zeros());
-        resize(&mut self.us, m, 0.0);
-        resize(&mut self.lam, m, Vx::zeros());
-        resize(&mut self.slack_g, l.slacks, 0.0);
-        resize(&mut self.slack_d, l.slacks, 0.0);
+        grow(&mut self.lp, m, [[0.0; NX]; NX]);
+        grow(&mut self.kg, m, Vx::zeros());
+        grow(&mut self.quu, m, 0.0);
+        grow(&mut self.g, m, Vw::zeros());
+        grow(&mut self.c, m, Vx::zeros());
+        grow(&mut self.pv, m, Vx::zeros());
+        grow(&mut self.kff, m, 0.0);
+        grow(&mut self.xs, m + 1, Vx::zeros());
+        grow(&mut self.us, m, 0.0);
+        grow(&mut self.lam, m, Vx::zeros());
+        grow(&mut self.slack_g, l.slacks, 0.0);
+        grow(&mut self.slack_d, l.slacks, 0.0);
+        grow(&mut self.slack_single, l.slacks, NONE);
+        grow(&mut self.slack_eff, l.slacks, 0.0);
+        self.index_stages();
         Ok(())
     }
 
@@ -474,28 +489,10 @@ impl Stages {
         (&self.ent_idx[a..b], &self.ent_val[a..b])
     }
 
-    /// Adds the barrier weights `w` (one per inequality row) to the stage Hessians, eliminates
-    /// the slacks and factorises the Newton system by the backward Riccati recursion.
+    /// Factorises the Newton system for the barrier weights `w` (one per inequality row):
+    /// the slack pivots, then the backward Riccati recursion, which assembles each stage's
+    /// Hessian as it reaches the stage.
     pub(super) fn factor(&mut self, w: &[f64]) -> Result<(), Fault> {
-        let n = self.n;
-        for k in 1..=n {
-            self.h[k] = self.hp[k];
-        }
-        for ri in 0..self.m_in {
-            if self.row_slack[ri] != NONE || self.row_stage[ri] == NONE {
-                continue;
-            }
-            let st = self.row_stage[ri] as usize;
-            let wr = w[ri];
-            let (a, b) = (self.row_ptr[ri], self.row_ptr[ri + 1]);
-            let h = &mut self.h[st];
-            for p in a..b {
-                let (ip, vp) = (self.ent_idx[p] as usize, wr * self.ent_val[p]);
-                for q in a..b {
-                    h[(ip, self.ent_idx[q] as usize)] += vp * self.ent_val[q];
-                }
-            }
-        }
         for s in 0..self.slack_pdiag.len() {
             let (sa, sb) = (self.slack_ptr[s], self.slack_ptr[s + 1]);
             let mut d_pure = self.slack_pdiag[s];
@@ -510,7 +507,7 @@ impl Stages {
                 } else {
                     coupled += 1;
                     d_coupled += wc2;
-                    last = k;
+                    last = ri;
                 }
             }
             let d = d_pure + d_coupled;
@@ -518,44 +515,99 @@ impl Stages {
                 return Err("a slack without curvature");
             }
             self.slack_d[s] = d;
-            if coupled == 0 {
-                continue;
-            }
-            let st = self.slack_stage[s] as usize;
             if coupled == 1 {
                 // w a a' - (w c)^2 a a' / d in a form that does not cancel when the row's
                 // weight dwarfs the slack bound's (an active violated row).
-                let ri = self.slack_rows[last] as usize;
-                let eff = w[ri] * d_pure / d;
-                let (a, b) = (self.row_ptr[ri], self.row_ptr[ri + 1]);
-                let h = &mut self.h[st];
-                for p in a..b {
-                    let (ip, vp) = (self.ent_idx[p] as usize, eff * self.ent_val[p]);
-                    for q in a..b {
-                        h[(ip, self.ent_idx[q] as usize)] += vp * self.ent_val[q];
-                    }
-                }
+                self.slack_single[s] = last as u32;
+                self.slack_eff[s] = w[last] * d_pure / d;
             } else {
-                let mut hs = Vw::zeros();
-                for k in sa..sb {
-                    let ri = self.slack_rows[k] as usize;
-                    if self.row_stage[ri] == NONE {
-                        continue;
-                    }
-                    let wr = w[ri];
-                    let (a, b) = (self.row_ptr[ri], self.row_ptr[ri + 1]);
-                    for p in a..b {
-                        let (ip, vp) = (self.ent_idx[p] as usize, wr * self.ent_val[p]);
-                        hs[ip] += vp * self.slack_coef[k];
-                        for q in a..b {
-                            self.h[st][(ip, self.ent_idx[q] as usize)] += vp * self.ent_val[q];
-                        }
-                    }
-                }
-                self.h[st] -= hs * hs.transpose() / d;
+                self.slack_single[s] = NONE;
             }
         }
-        self.riccati_factor()
+        self.riccati_factor(w)
+    }
+
+    /// `h += weight a a'` for inequality row `ri`.
+    #[inline]
+    fn add_row(&self, h: &mut Mw, ri: usize, weight: f64) {
+        let (a, b) = (self.row_ptr[ri], self.row_ptr[ri + 1]);
+        for p in a..b {
+            let (ip, vp) = (self.ent_idx[p] as usize, weight * self.ent_val[p]);
+            for q in a..b {
+                h[(ip, self.ent_idx[q] as usize)] += vp * self.ent_val[q];
+            }
+        }
+    }
+
+    /// Stage `k`'s Hessian: its part of P, its rows' barrier terms, its slacks eliminated.
+    fn stage_hessian(&self, k: usize, w: &[f64]) -> Mw {
+        let mut h = self.hp[k];
+        for &ri in &self.stage_rows[self.stage_row_ptr[k]..self.stage_row_ptr[k + 1]] {
+            self.add_row(&mut h, ri as usize, w[ri as usize]);
+        }
+        for &s in &self.stage_slacks[self.stage_slack_ptr[k]..self.stage_slack_ptr[k + 1]] {
+            let s = s as usize;
+            if self.slack_single[s] != NONE {
+                self.add_row(&mut h, self.slack_single[s] as usize, self.slack_eff[s]);
+                continue;
+            }
+            let mut hs = Vw::zeros();
+            for j in self.slack_ptr[s]..self.slack_ptr[s + 1] {
+                let ri = self.slack_rows[j] as usize;
+                if self.row_stage[ri] == NONE {
+                    continue;
+                }
+                let wr = w[ri];
+                let (idx, val) = self.row(ri);
+                for (&i, &v) in idx.iter().zip(val) {
+                    hs[i as usize] += wr * v * self.slack_coef[j];
+                }
+                self.add_row(&mut h, ri, wr);
+            }
+            h -= hs * hs.transpose() / self.slack_d[s];
+        }
+        h
+    }
+
+    /// Groups the inequality rows without a slack and the slacks with a stage by stage.
+    fn index_stages(&mut self) {
+        let n = self.n;
+        resize(&mut self.stage_row_ptr, n + 2, 0);
+        resize(&mut self.stage_slack_ptr, n + 2, 0);
+        for ri in 0..self.m_in {
+            if self.row_slack[ri] == NONE && self.row_stage[ri] != NONE {
+                self.stage_row_ptr[self.row_stage[ri] as usize + 1] += 1;
+            }
+        }
+        for &st in &self.slack_stage {
+            if st != NONE {
+                self.stage_slack_ptr[st as usize + 1] += 1;
+            }
+        }
+        for k in 0..=n {
+            self.stage_row_ptr[k + 1] += self.stage_row_ptr[k];
+            self.stage_slack_ptr[k + 1] += self.stage_slack_ptr[k];
+        }
+        resize(&mut self.stage_rows, self.stage_row_ptr[n + 1], 0);
+        resize(&mut self.stage_slacks, self.stage_slack_ptr[n + 1], 0);
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.stage_row_ptr[..=n]);
+        for ri in 0..self.m_in {
+            if self.row_slack[ri] == NONE && self.row_stage[ri] != NONE {
+                let st = self.row_stage[ri] as usize;
+                self.stage_rows[self.cursor[st]] = ri as u32;
+                self.cursor[st] += 1;
+            }
+        }
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.stage_slack_ptr[..=n]);
+        for (s, &st) in self.slack_stage.iter().enumerate() {
+            if st != NONE {
+                let st = st as usize;
+                self.stage_slacks[self.cursor[st]] = s as u32;
+                self.cursor[st] += 1;
+            }
+        }
     }
 
     /// `A_k' v` for the augmented dynamics of block `k` (its copy rows are `x[3] = u`,
@@ -596,12 +648,13 @@ impl Stages {
     /// factor of the stage's `[u; x]` Hessian. Forming `P_k = Qxx - Qxu Qux / Quu` explicitly
     /// loses semidefiniteness to round-off once the barrier weights span many orders of
     /// magnitude, and an indefinite `P` makes the recursion blow up; a factor cannot.
-    fn riccati_factor(&mut self) -> Result<(), Fault> {
+    fn riccati_factor(&mut self, w: &[f64]) -> Result<(), Fault> {
         let n = self.n;
+        let h = self.stage_hessian(n, w);
         let mut hn = [[0.0; NX]; NX];
         for (i, row) in hn.iter_mut().enumerate() {
             for (j, v) in row.iter_mut().enumerate() {
-                *v = self.h[n][(i, j)];
+                *v = h[(i, j)];
             }
         }
         self.lp[n] = psd_cholesky(&hn);
@@ -621,7 +674,7 @@ impl Stages {
                 }
                 m[5][r] = l4;
             }
-            let h = &self.h[k];
+            let h = self.stage_hessian(k, w);
             let mut q = [[0.0; NW]; NW];
             for i in 0..NW {
                 for j in 0..=i {
