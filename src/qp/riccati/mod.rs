@@ -87,8 +87,9 @@ struct Vectors {
     px: Vec<f64>,
     ax: Vec<f64>,
     aty: Vec<f64>,
-    /// Barrier weights `z / s`.
+    /// Barrier weights `z / s`, and `1 / s`.
     w: Vec<f64>,
+    inv_s: Vec<f64>,
     /// Complementarity target of one Newton system.
     rc: Vec<f64>,
     /// `(z ri - rc) / s`, the inequality part of the reduced right-hand side.
@@ -162,11 +163,12 @@ fn tr_mul(a: &CscMatrix, y: &[f64], out: &mut [f64]) {
     }
 }
 
-/// Largest step in (0, 1] that keeps `v + alpha dv >= 0`.
+/// Largest step up to `alpha` that keeps `v + alpha dv >= 0` (`v > 0`).
 fn max_step(v: &[f64], dv: &[f64], mut alpha: f64) -> f64 {
     for (&a, &d) in v.iter().zip(dv) {
-        if d < 0.0 {
-            alpha = alpha.min(-a / d);
+        // Divide only where the current step would cross the boundary.
+        if a + alpha * d < 0.0 {
+            alpha = -a / d;
         }
     }
     alpha
@@ -261,6 +263,7 @@ impl RiccatiBackend {
         for vec in [
             &mut v.ri,
             &mut v.w,
+            &mut v.inv_s,
             &mut v.rc,
             &mut v.vv,
             &mut v.ds,
@@ -400,7 +403,8 @@ impl RiccatiBackend {
         {
             let v = &mut self.v;
             for i in 0..mi {
-                v.w[i] = v.z[i] / v.s[i];
+                v.inv_s[i] = 1.0 / v.s[i];
+                v.w[i] = v.z[i] * v.inv_s[i];
                 v.rc[i] = v.s[i] * v.z[i];
             }
         }
@@ -447,7 +451,8 @@ impl RiccatiBackend {
         {
             let v = &mut self.v;
             for i in 0..mi {
-                v.w[i] = v.z[i] / v.s[i];
+                v.inv_s[i] = 1.0 / v.s[i];
+                v.w[i] = v.z[i] * v.inv_s[i];
             }
         }
         self.stages.factor(&self.v.w)?;
@@ -532,7 +537,7 @@ impl RiccatiBackend {
         let v = &mut self.v;
         let mi = v.s.len();
         for i in 0..mi {
-            v.vv[i] = (v.z[i] * v.ri[i] - v.rc[i]) / v.s[i];
+            v.vv[i] = (v.z[i] * v.ri[i] - v.rc[i]) * v.inv_s[i];
         }
         v.g.copy_from_slice(&v.rd);
         self.stages.ineq_tr_mul_add(&v.vv, &mut v.g);
