@@ -530,6 +530,14 @@ fn qps_outside_the_stage_structure_fail_cleanly() {
         ..sq.layout
     });
     assert_eq!(ric.solve(&qp, &mut out), QpStatus::Failed);
+    // Absurd sizes.
+    let mut qp = sq.qp();
+    qp.layout = Some(StageLayout {
+        stages: usize::MAX,
+        slacks: usize::MAX,
+        ..sq.layout
+    });
+    assert_eq!(ric.solve(&qp, &mut out), QpStatus::Failed);
     // A row coupling dz_1 and dz_3.
     let mut bad = sq.clone();
     let mut t = TripletBuilder::default();

@@ -187,11 +187,15 @@ impl Stages {
             return Err("no stages");
         }
         let epi = usize::from(l.epigraph.is_some());
-        if l.kappa_offset != 3 * n
-            || l.epigraph.is_some_and(|t| t != 4 * n - 1)
-            || l.slack_offset != 4 * n - 1 + epi
-            || l.slack_offset + l.slacks != n_var
-        {
+        // Checked arithmetic: a layout is input like any other and must not overflow.
+        let base = n.checked_mul(4).map(|v| v - 1);
+        let fits = base.is_some_and(|base| {
+            l.kappa_offset == 3 * n
+                && l.epigraph.is_none_or(|t| t == base)
+                && l.slack_offset == base + epi
+                && l.slack_offset.checked_add(l.slacks) == Some(n_var)
+        });
+        if !fits {
             return Err("the layout does not match the column blocks");
         }
         if qp.p.m != n_var
