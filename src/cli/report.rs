@@ -1093,8 +1093,8 @@ fn sensitivity_text(d: &ReportData) -> String {
     let w = narrow
         .road
         .left_width
-        .unwrap_or(f64::INFINITY)
-        .min(narrow.road.right_width.unwrap_or(f64::INFINITY));
+        .unwrap_or(f64::NAN)
+        .min(narrow.road.right_width.unwrap_or(f64::NAN));
     let mut capped = Vec::new();
     let mut free = Vec::new();
     for o in VARIANT_OBJECTIVES {
