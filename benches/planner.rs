@@ -104,6 +104,12 @@ fn kernels(c: &mut Criterion) {
     c.bench_function("evaluate iterate paper-uturn (all body points)", |b| {
         b.iter(|| evaluator.evaluate(black_box(&kappas), true, &mut ev))
     });
+    // As the SQP evaluates: point groups far from both bounds are not projected.
+    let skipping =
+        Evaluator::new(&problem).skipping_far_points(Settings::default().activation_distance);
+    c.bench_function("evaluate iterate paper-uturn (far points skipped)", |b| {
+        b.iter(|| skipping.evaluate(black_box(&kappas), true, &mut ev))
+    });
 }
 
 fn plans(c: &mut Criterion) {

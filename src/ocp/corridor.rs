@@ -379,3 +379,55 @@ fn window_extreme(v: &[f64], w: usize, op: fn(f64, f64) -> f64) -> Vec<f64> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ocp::Obstacle;
+    use crate::road::{ReferenceLine, SegmentSpec, Widths};
+
+    /// `range` against a brute-force scan of `bounds` on a fine grid, on a corridor with a
+    /// tabulated width and an obstacle (so both bounds vary).
+    #[test]
+    fn range_query_matches_brute_force() {
+        let line = ReferenceLine::new((0.0, 0.0), 0.0, &[SegmentSpec::Line { length: 80.0 }]);
+        let widths = Widths::Table {
+            s: vec![0.0, 20.0, 20.5, 50.0, 80.0],
+            left: vec![3.0, 3.0, 4.0, 4.5, 2.0],
+            right: vec![3.0, 2.5, 2.5, 3.5, 3.5],
+        };
+        let road = Road::new(line, widths);
+        let ob = Obstacle {
+            polygon: vec![[30.0, 1.0], [34.0, 1.0], [34.0, 3.0], [30.0, 3.0]],
+            pass: None,
+        };
+        let c = Corridor::build(&road, &[ob], -10.0, 90.0, 0.05, 0.5);
+        for (a, b) in [
+            (0.0, 1.0),
+            (19.0, 22.0),
+            (-12.0, 5.0),
+            (28.0, 37.3),
+            (5.0, 85.0),
+            (40.0, 40.0),
+        ] {
+            let (lo, up) = c.range(a, b);
+            let (mut blo, mut bup) = (f64::NEG_INFINITY, f64::INFINITY);
+            let n = 20_000;
+            for j in 0..=n {
+                let x = a + (b - a) * j as f64 / n as f64;
+                let bd = c.bounds(x);
+                blo = blo.max(bd.lower);
+                bup = bup.min(bd.upper);
+            }
+            // `range` covers the grid cells around the ends, so it may only be tighter.
+            assert!(
+                lo >= blo - 1e-12 && up <= bup + 1e-12,
+                "[{a}, {b}]: {lo} {up} vs {blo} {bup}"
+            );
+            assert!(
+                lo - blo <= 0.2 && bup - up <= 0.2,
+                "[{a}, {b}]: {lo} {up} vs {blo} {bup}"
+            );
+        }
+    }
+}
