@@ -1,8 +1,7 @@
 //! The evaluation layer: K grids, the U-turn family, the choice of the best K, the tables,
 //! the parallel runner, and the `compare` / `tune-k` commands end to end on coarse problems
-//! (a handful of cheap j1-j3 solves). The full paper-uturn comparison with the L-infinity
-//! objectives takes minutes and is `#[ignore]`d: run it with
-//! `cargo test --release --test evaluation -- --ignored`.
+//! (a handful of cheap j1-j3 solves), and the full paper-uturn comparison of all five
+//! objectives against the paper's ordering.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -482,11 +481,10 @@ fn bad_arguments_are_named_in_the_error() {
 }
 
 // ---------------------------------------------------------------------------------------
-// The full comparison (minutes): cargo test --release --test evaluation -- --ignored
+// The full comparison (all five objectives on the paper's U-turn, about 15 s)
 // ---------------------------------------------------------------------------------------
 
 #[test]
-#[ignore]
 fn paper_uturn_comparison_reproduces_the_papers_ordering() {
     let sc = builtin("paper-uturn").unwrap();
     let problems = objective_problems(&sc, &[], None).unwrap();
