@@ -150,23 +150,20 @@ pub fn run(action: &Action) -> Result<()> {
                     j.s, j.step, j.kink, j.half_length
                 ));
             }
-            for c in &fit.ramped {
-                s.push_str(&format!(
-                    "  ramped {} width (a step of the drivable area) over s {:.2} .. {:.2} by up to {:.2} m\n",
-                    c.side.name(),
-                    c.s_start,
-                    c.s_end,
-                    c.max_cut
-                ));
-            }
-            for c in &fit.clipped {
-                s.push_str(&format!(
-                    "  clipped {} width over s {:.2} .. {:.2} by up to {:.2} m\n",
-                    c.side.name(),
-                    c.s_start,
-                    c.s_end,
-                    c.max_cut
-                ));
+            let narrowed = [
+                ("ramped", " (a step of the drivable area)", &fit.ramped),
+                ("clipped", "", &fit.clipped),
+            ];
+            for (what, why, list) in narrowed {
+                for c in list {
+                    s.push_str(&format!(
+                        "  {what} {} width{why} over s {:.2} .. {:.2} by up to {:.2} m\n",
+                        c.side.name(),
+                        c.s_start,
+                        c.s_end,
+                        c.max_cut
+                    ));
+                }
             }
             print(&s)
         }
