@@ -21,22 +21,13 @@ pub fn path_csv(plan: &Plan) -> String {
     out.push_str(PATH_HEADER);
     out.push('\n');
     for p in &plan.samples {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
-            p.s,
-            p.tractor.x,
-            p.tractor.y,
-            p.tractor.theta,
-            p.kappa,
-            p.z[0],
-            p.z[1],
-            p.z[2],
-            p.trailer.x,
-            p.trailer.y,
-            p.trailer.theta,
-            p.trailer_e_y
-        );
+        for (c, v) in p.csv_values().iter().enumerate() {
+            if c > 0 {
+                out.push(',');
+            }
+            let _ = write!(out, "{v}");
+        }
+        out.push('\n');
     }
     out
 }

@@ -23,6 +23,26 @@ pub struct PlanSample {
     pub trailer_e_y: f64,
 }
 
+impl PlanSample {
+    /// The row's values in the column order of `path.csv` (`output::PATH_HEADER`).
+    pub fn csv_values(&self) -> [f64; 12] {
+        [
+            self.s,
+            self.tractor.x,
+            self.tractor.y,
+            self.tractor.theta,
+            self.kappa,
+            self.z[0],
+            self.z[1],
+            self.z[2],
+            self.trailer.x,
+            self.trailer.y,
+            self.trailer.theta,
+            self.trailer_e_y,
+        ]
+    }
+}
+
 /// A plan: samples `0..=N` at spacing `ds`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {

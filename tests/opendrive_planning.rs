@@ -855,14 +855,7 @@ fn too_narrow_lane_is_diagnosed_and_the_widened_lane_fits() {
         sc.planner.ds = 0.5;
         sc.road.edges = Some("lane".into());
         let problem = sc.problem().unwrap();
-        // The SQP's exact-penalty weight capped from the start, as in examples/odr_routes.rs
-        // (see docs/OPENDRIVE.md; `pipeline::run` would first run uncapped to its iteration
-        // limit and then re-solve with this cap).
-        let settings = Settings {
-            max_penalty: tractrix::pipeline::ELASTIC_PENALTY,
-            ..Settings::default()
-        };
-        pipeline::run(&problem, &settings)
+        pipeline::run(&problem, &Settings::default())
     };
     let narrow = plan(3.5);
     assert_ne!(narrow.status, "optimal");

@@ -47,20 +47,7 @@ pub fn run(args: &CheckArgs) -> Result<i32> {
     // A non-finite number is unreadable, not a failed constraint: name where it is.
     let columns: Vec<&str> = PATH_HEADER.split(',').collect();
     for (i, p) in plan.samples.iter().enumerate() {
-        let values = [
-            p.s,
-            p.tractor.x,
-            p.tractor.y,
-            p.tractor.theta,
-            p.kappa,
-            p.z[0],
-            p.z[1],
-            p.z[2],
-            p.trailer.x,
-            p.trailer.y,
-            p.trailer.theta,
-            p.trailer_e_y,
-        ];
+        let values = p.csv_values();
         if let Some(c) = values.iter().position(|x| !x.is_finite()) {
             // Line numbers as in the file (header on line 1; blank lines aside).
             bail!(

@@ -297,7 +297,7 @@ pub fn run(args: &ReportArgs) -> Result<i32> {
             })
             .collect::<Vec<_>>(),
         searches: &searches,
-        minutes: started.elapsed().as_secs_f64() / 60.0,
+        seconds: started.elapsed().as_secs_f64(),
     });
     write(&args.out.join("RESULTS.md"), &md)?;
     if !args.quiet {
@@ -321,7 +321,7 @@ struct ReportData<'a> {
     variants: &'a [(String, Scenario)],
     variant_runs: &'a [(usize, &'a ObjectiveRun)],
     searches: &'a [(String, SearchInput, KSearch)],
-    minutes: f64,
+    seconds: f64,
 }
 
 fn grid_text(ks: &[f64]) -> String {
@@ -381,7 +381,7 @@ fn results_md(d: &ReportData) -> String {
         command_line(d.args),
         d.searches.iter().map(|x| x.2.points.len()).sum::<usize>(),
         d.uturn.len() + 2 + d.variant_runs.len(),
-        d.minutes * 60.0
+        d.seconds
     );
     let _ = writeln!(
         s,

@@ -125,10 +125,11 @@ impl Corridor {
             lower.push(-road.right_width(s));
         }
         let w = (dilation / GRID).ceil() as usize;
-        if matches!(road.widths, crate::road::Widths::Table { .. }) && w > 0 {
+        if w > 0 {
             // A width that varies can bend towards the vehicle between two body points (at
             // the foot of a ramp it has a corner): bound each point by the narrowest width
-            // within one point spacing, so that the side between two points stays inside too.
+            // within one point spacing, so that the side between two points stays inside too
+            // (constant widths are unchanged by this).
             upper = window_extreme(&upper, w, f64::min);
             lower = window_extreme(&lower, w, f64::max);
         }

@@ -3,7 +3,7 @@
 //! gradients), the objective, and the violation of the corridor.
 
 use super::{Corridor, Objective, Problem};
-use crate::body::{BodyPoint, VehicleFrame, TRAILER_AXLE};
+use crate::body::{BodyPoint, VehicleFrame, PROJECTION_TRAVEL, TRAILER_AXLE};
 use crate::model::{Model, State, StepJacobian};
 use crate::vehicle::Body;
 
@@ -184,7 +184,8 @@ impl<'a> Evaluator<'a> {
     /// all its points are far from both bounds.
     fn far_group(&self, fr: &VehicleFrame, g: &PointGroup, skip: f64) -> Option<[f64; 4]> {
         let line = &self.problem.road.line;
-        let (pr, _) = fr.lateral(line, &g.centre, None)?;
+        // Only the centre's foot point is needed, not its gradient.
+        let pr = line.project_local(fr.point(&g.centre), fr.hint(&g.centre), PROJECTION_TRAVEL)?;
         let reach = pr.e.abs() + g.radius;
         if reach * self.kappa_max >= 0.9 {
             return None;

@@ -766,6 +766,18 @@ struct EndJac {
 }
 
 impl Clothoid {
+    /// The clothoid from pose `(x, y, heading)` with curvature `k0` .. `k1` over `len`.
+    fn from_start(start: (f64, f64, f64), k0: f64, k1: f64, len: f64) -> Clothoid {
+        Clothoid {
+            x0: start.0,
+            y0: start.1,
+            th0: start.2,
+            k0,
+            k1,
+            len,
+        }
+    }
+
     fn theta(&self, u: f64) -> f64 {
         self.th0 + self.k0 * u + 0.5 * (self.k1 - self.k0) * u * u / self.len
     }
@@ -879,14 +891,7 @@ fn solve(poses: &[Target], i: usize, j: usize, start: (f64, f64, f64)) -> PieceF
         let us: Vec<f64> = (i + 1..j)
             .map(|m| (poses[m].s - poses[i].s) / span * len)
             .collect();
-        let c = Clothoid {
-            x0: start.0,
-            y0: start.1,
-            th0: start.2,
-            k0,
-            k1,
-            len,
-        };
+        let c = Clothoid::from_start(start, k0, k1, len);
         for (m, (x, y, th)) in (i + 1..j).zip(c.positions(&us)) {
             let p = &poses[m];
             let d = -(p.x - x) * th.sin() + (p.y - y) * th.cos();
@@ -915,14 +920,7 @@ fn newton(
     mut len: f64,
 ) -> (f64, f64, f64, bool) {
     for _ in 0..30 {
-        let c = Clothoid {
-            x0: start.0,
-            y0: start.1,
-            th0: start.2,
-            k0,
-            k1,
-            len,
-        };
+        let c = Clothoid::from_start(start, k0, k1, len);
         let e = c.end_jac();
         let (dx, dy) = (e.x - q.x, e.y - q.y);
         let r = [
