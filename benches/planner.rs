@@ -1,75 +1,28 @@
 //! Criterion benchmarks: the kernels (rollout with Jacobians, one nonlinear evaluation of an
-//! iterate, one QP solve with each backend) and whole plans.
+//! iterate, the assembly of one QP, one QP solve with each backend) and whole plans.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use tractrix::ocp::{Evaluation, Evaluator, Objective};
-use tractrix::qp::{
-    ClarabelBackend, CscMatrix, QpBackend, QpChoice, QpProblem, QpSolution, QpStatus,
-    RiccatiBackend, StageLayout,
-};
+use tractrix::qp::{ClarabelBackend, QpBackend, QpChoice, QpSolution, RiccatiBackend};
 use tractrix::scenario::builtin;
-use tractrix::sqp::{self, initial_guess, Settings};
-
-/// An owned copy of one QP.
-struct OwnedQp {
-    p: CscMatrix,
-    q: Vec<f64>,
-    a: CscMatrix,
-    b: Vec<f64>,
-    n_eq: usize,
-    layout: Option<StageLayout>,
-}
-
-impl OwnedQp {
-    fn qp(&self) -> QpProblem<'_> {
-        QpProblem {
-            p: &self.p,
-            q: &self.q,
-            a: &self.a,
-            b: &self.b,
-            n_eq: self.n_eq,
-            layout: self.layout,
-        }
-    }
-}
-
-/// Keeps a copy of the first QP the SQP builds and solves every QP with Clarabel.
-struct Capture {
-    first: Option<OwnedQp>,
-    inner: ClarabelBackend,
-}
-
-impl QpBackend for Capture {
-    fn solve(&mut self, qp: &QpProblem<'_>, out: &mut QpSolution) -> QpStatus {
-        if self.first.is_none() {
-            self.first = Some(OwnedQp {
-                p: qp.p.clone(),
-                q: qp.q.to_vec(),
-                a: qp.a.clone(),
-                b: qp.b.to_vec(),
-                n_eq: qp.n_eq,
-                layout: qp.layout,
-            });
-        }
-        self.inner.solve(qp, out)
-    }
-
-    fn name(&self) -> &'static str {
-        "capture"
-    }
-}
+use tractrix::sqp::{self, initial_guess, Settings, Subproblem};
 
 fn qp_kernels(c: &mut Criterion) {
+    // The first QP of the paper-uturn j3 SQP: around the initial guess, with the first trust
+    // radius and penalty weight, from an evaluation that skips far points as the SQP's does.
     let mut problem = builtin("paper-uturn").unwrap().problem().unwrap();
     problem.objective = Objective::WeightedCentering;
-    let mut cap = Capture {
-        first: None,
-        inner: ClarabelBackend::default(),
-    };
-    let _ = sqp::solve(&problem, &Settings::default(), &mut cap);
-    let owned = cap.first.expect("the SQP solves at least one QP");
-    let qp = owned.qp();
+    let settings = Settings::default();
+    let evaluator = Evaluator::new(&problem).skipping_far_points(settings.activation_distance);
+    let mut ev = Evaluation::default();
+    evaluator.evaluate(&initial_guess(&problem), true, &mut ev);
+    let mut sub = Subproblem::new(&problem);
+    let (delta, mu) = (settings.initial_trust, settings.penalty);
+    c.bench_function("qp assembly paper-uturn j3 first QP", |b| {
+        b.iter(|| sub.assemble(&problem, &evaluator, black_box(&ev), delta, mu, &settings))
+    });
+    let qp = sub.qp();
     let mut out = QpSolution::default();
     let mut g = c.benchmark_group("qp solve paper-uturn j3 first QP");
     g.sample_size(20);

@@ -1,13 +1,12 @@
 //! The stage-wise Riccati interior-point backend against Clarabel: on every QP the planner
-//! builds for the paper's scenarios, on whole plans, on random small stage QPs, and on QPs
-//! it must refuse.
+//! builds for the paper's scenarios, on random small stage QPs, and on QPs it must refuse.
+//! (Whole plans with either backend are compared in `speed_regression.rs`.)
 
 use proptest::prelude::*;
 use tractrix::ocp::Objective;
-use tractrix::pipeline;
 use tractrix::qp::{
-    ClarabelBackend, CscMatrix, QpBackend, QpChoice, QpProblem, QpSolution, QpStatus,
-    RiccatiBackend, StageLayout, TripletBuilder,
+    ClarabelBackend, CscMatrix, QpBackend, QpProblem, QpSolution, QpStatus, RiccatiBackend,
+    StageLayout, TripletBuilder,
 };
 use tractrix::scenario::builtin;
 use tractrix::sqp::{self, Settings};
@@ -263,60 +262,6 @@ fn obstacles_j3_qps_match_clarabel() {
         x: None,
     };
     same_qps("paper-obstacles", Objective::WeightedCentering, expect);
-}
-
-/// Whole plans with each backend are the same plan.
-fn same_plan(name: &str, objective: Objective) {
-    let p = problem(name, objective);
-    let settings = Settings::default();
-    let a = pipeline::run_qp(&p, &settings, QpChoice::Clarabel);
-    let b = pipeline::run_qp(&p, &settings, QpChoice::Riccati);
-    let dk = a
-        .solution
-        .kappas
-        .iter()
-        .zip(&b.solution.kappas)
-        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
-    println!(
-        "{name} {}: clarabel {} ({} SQP it, {:.3} s), riccati {} ({} SQP it, {:.3} s), max |dkappa| {dk:e}",
-        objective.alias(),
-        a.status,
-        a.solution.iterations,
-        a.solution.solve_time_s,
-        b.status,
-        b.solution.iterations,
-        b.solution.solve_time_s,
-    );
-    for o in [&a, &b] {
-        assert_eq!(o.status, "optimal", "{:?}", o.diagnosis);
-        assert!(o.verified);
-    }
-    assert!(dk <= 1e-6, "plans differ: max |kappa difference| {dk:e}");
-}
-
-#[test]
-fn uturn_j1_plans_match() {
-    same_plan("paper-uturn", Objective::TractorCentering);
-}
-
-#[test]
-fn uturn_j2_plans_match() {
-    same_plan("paper-uturn", Objective::TrailerCentering);
-}
-
-#[test]
-fn uturn_j3_plans_match() {
-    same_plan("paper-uturn", Objective::WeightedCentering);
-}
-
-#[test]
-fn roundabout_j3_plans_match() {
-    same_plan("paper-roundabout", Objective::WeightedCentering);
-}
-
-#[test]
-fn obstacles_j3_plans_match() {
-    same_plan("paper-obstacles", Objective::WeightedCentering);
 }
 
 /// A random QP with the SQP's stage structure.

@@ -48,6 +48,7 @@ pub struct TripletBuilder {
     cols: Vec<usize>,
     vals: Vec<f64>,
     count: Vec<usize>,
+    next: Vec<usize>,
     order: Vec<usize>,
 }
 
@@ -99,11 +100,12 @@ impl TripletBuilder {
         // Counting sort by column, then by row within each column.
         self.order.clear();
         self.order.resize(nnz, 0);
-        let mut next = self.count.clone();
+        self.next.clear();
+        self.next.extend_from_slice(&self.count);
         for k in 0..nnz {
             let c = self.cols[k];
-            self.order[next[c]] = k;
-            next[c] += 1;
+            self.order[self.next[c]] = k;
+            self.next[c] += 1;
         }
         out.m = m;
         out.n = n;

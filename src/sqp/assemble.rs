@@ -157,6 +157,55 @@ impl QpWorkspace {
         backend: &mut dyn QpBackend,
     ) -> (QpStatus, f64) {
         let t_asm = std::time::Instant::now();
+        let model_const = self.assemble(problem, evaluator, ev, trial, delta, mu, settings);
+        self.assemble_time += t_asm.elapsed().as_secs_f64();
+        let tq = std::time::Instant::now();
+        let qp = QpProblem {
+            p: &self.p,
+            q: &self.q,
+            a: &self.a,
+            b: &self.b,
+            n_eq: self.n_eq,
+            layout: Some(self.layout()),
+        };
+        let status = backend.solve(&qp, &mut self.sol);
+        self.qp_time += tq.elapsed().as_secs_f64();
+        self.last_iterations = self.sol.iterations;
+        let x = &self.sol.x;
+        if x.len() != self.p.n {
+            return (QpStatus::Failed, f64::INFINITY);
+        }
+        let value = 0.5 * self.p.quad_form_upper(x)
+            + self.q.iter().zip(x.iter()).map(|(a, b)| a * b).sum::<f64>();
+        (status, model_const + value)
+    }
+
+    /// The QP of the last [`QpWorkspace::assemble`].
+    pub(crate) fn qp(&self) -> QpProblem<'_> {
+        QpProblem {
+            p: &self.p,
+            q: &self.q,
+            a: &self.a,
+            b: &self.b,
+            n_eq: self.n_eq,
+            layout: Some(self.layout()),
+        }
+    }
+
+    /// Builds the QP around `ev` (with the rows `trial` asks for, see [`QpWorkspace::solve`])
+    /// into the workspace's buffers; returns the constant of the model merit (the objective
+    /// terms the QP's `1/2 x'Px + q'x` leaves out).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn assemble(
+        &mut self,
+        problem: &Problem,
+        evaluator: &Evaluator<'_>,
+        ev: &Evaluation,
+        trial: Option<&Evaluation>,
+        delta: f64,
+        mu: f64,
+        settings: &Settings,
+    ) -> f64 {
         let n = problem.n;
         let v = &problem.vehicle;
         let kmax = v.max_curvature;
@@ -351,27 +400,7 @@ impl QpWorkspace {
             self.p_trip.push(a, a, 1e-10);
         }
         self.p_trip.compress_into(n_var, n_var, &mut self.p);
-
-        let qp = QpProblem {
-            p: &self.p,
-            q: &self.q,
-            a: &self.a,
-            b: &self.b,
-            n_eq,
-            layout: Some(self.layout()),
-        };
-        self.assemble_time += t_asm.elapsed().as_secs_f64();
-        let tq = std::time::Instant::now();
-        let status = backend.solve(&qp, &mut self.sol);
-        self.qp_time += tq.elapsed().as_secs_f64();
-        self.last_iterations = self.sol.iterations;
-        if self.sol.x.len() != n_var {
-            return (QpStatus::Failed, f64::INFINITY);
-        }
-        let x = &self.sol.x;
-        let value = 0.5 * self.p.quad_form_upper(x)
-            + self.q.iter().zip(x.iter()).map(|(a, b)| a * b).sum::<f64>();
-        (status, model_const + value)
+        model_const
     }
 
     /// Second-order correction: shifts the right-hand side of every corridor row by the

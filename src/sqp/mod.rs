@@ -24,6 +24,45 @@ use crate::qp::{QpBackend, QpStatus};
 use assemble::QpWorkspace;
 use std::time::Instant;
 
+/// The QP subproblem of one SQP iteration, assembled around an evaluated iterate exactly as
+/// [`solve`] assembles it: for benchmarks of the assembly alone, and for tools that inspect
+/// the subproblems or hand them to a backend of their own. Its buffers are reused, so
+/// assembling again around an iterate of the same problem does not allocate.
+pub struct Subproblem {
+    ws: QpWorkspace,
+}
+
+impl Subproblem {
+    /// Empty buffers for subproblems of `problem`.
+    pub fn new(problem: &Problem) -> Subproblem {
+        Subproblem {
+            ws: QpWorkspace::new(problem),
+        }
+    }
+
+    /// Assembles the QP in the step around `ev` (an evaluation with Jacobians by
+    /// `evaluator`, of the same `problem`) with trust radius `delta` on the curvature step
+    /// and exact-penalty weight `mu`. Returns the constant the model merit adds to the QP's
+    /// objective.
+    pub fn assemble(
+        &mut self,
+        problem: &Problem,
+        evaluator: &Evaluator<'_>,
+        ev: &Evaluation,
+        delta: f64,
+        mu: f64,
+        settings: &Settings,
+    ) -> f64 {
+        self.ws
+            .assemble(problem, evaluator, ev, None, delta, mu, settings)
+    }
+
+    /// The last assembled QP.
+    pub fn qp(&self) -> crate::qp::QpProblem<'_> {
+        self.ws.qp()
+    }
+}
+
 /// Solves `problem` with the given backend.
 pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend) -> Solution {
     let t0 = Instant::now();

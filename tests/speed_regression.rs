@@ -1,0 +1,157 @@
+//! The speed work changes no plan: every built-in scenario planned with the configuration
+//! tractrix had before it (the Clarabel QP backend, every body point projected at every
+//! iterate) and with the default (the stage-wise Riccati backend, far point groups not
+//! projected) gives the same plan.
+//!
+//! For the least-squares objectives the optimum is unique and the curvature sequences must
+//! agree to 1e-6 (observed: 1e-8 and below). The L-infinity objectives (j4, j5) have
+//! plateaus of optimal plans — the maximum is attained over a stretch, and only the tiny
+//! curvature penalty chooses among the plans that attain it — so two backends whose QP
+//! solutions differ inside their tolerances reach different points of the plateau: there the
+//! optimal value is compared, to the SQP's own stopping tolerance for these objectives.
+
+use tractrix::ocp::Objective;
+use tractrix::pipeline::{self, Outcome};
+use tractrix::qp::QpChoice;
+use tractrix::scenario::builtin;
+use tractrix::sqp::Settings;
+
+/// Both configurations of `name` with `objective` (`None`: the scenario's own).
+fn both(name: &str, objective: Option<Objective>) -> (Outcome, Outcome) {
+    let mut p = builtin(name).unwrap().problem().unwrap();
+    if let Some(o) = objective {
+        p.objective = o;
+    }
+    let before = Settings {
+        skip_far_points: false,
+        ..Settings::default()
+    };
+    let reference = pipeline::run_qp(&p, &before, QpChoice::Clarabel);
+    let fast = pipeline::run_qp(&p, &Settings::default(), QpChoice::Riccati);
+    (reference, fast)
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+}
+
+/// Same status, both verified, and the same plan.
+fn same_plan(name: &str, objective: Objective) {
+    let (a, b) = both(name, Some(objective));
+    let dk = max_diff(&a.solution.kappas, &b.solution.kappas);
+    println!(
+        "{name} {}: before {} ({} SQP it, {:.3} s), now {} ({} SQP it, {:.3} s), max |dkappa| {dk:e}",
+        objective.alias(),
+        a.status,
+        a.solution.iterations,
+        a.solution.solve_time_s,
+        b.status,
+        b.solution.iterations,
+        b.solution.solve_time_s,
+    );
+    for o in [&a, &b] {
+        assert_eq!(o.status, "optimal", "{:?}", o.diagnosis);
+        assert!(o.verified);
+    }
+    assert!(dk <= 1e-6, "plans differ: max |kappa difference| {dk:e}");
+    for (x, y, what) in [
+        (a.metrics.max_left, b.metrics.max_left, "max left"),
+        (a.metrics.max_right, b.metrics.max_right, "max right"),
+        (
+            a.metrics.area_left - a.metrics.area_right,
+            b.metrics.area_left - b.metrics.area_right,
+            "a_L - a_R",
+        ),
+    ] {
+        assert!(
+            (x - y).abs() <= 1e-6 * (1.0 + x.abs()),
+            "{what}: {x} before, {y} now"
+        );
+    }
+}
+
+/// Same status, both verified, and the same optimal value of an L-infinity objective.
+fn same_value(name: &str, objective: Objective) {
+    let (a, b) = both(name, Some(objective));
+    let (ja, jb) = (a.solution.j_e, b.solution.j_e);
+    println!(
+        "{name} {}: before {} J_e {ja} ({} SQP it), now {} J_e {jb} ({} SQP it)",
+        objective.alias(),
+        a.status,
+        a.solution.iterations,
+        b.status,
+        b.solution.iterations,
+    );
+    for o in [&a, &b] {
+        assert_eq!(o.status, "optimal", "{:?}", o.diagnosis);
+        assert!(o.verified);
+    }
+    // The SQP stops these objectives at a relative predicted reduction of
+    // `tol_reduction_epigraph`; the maximum it reaches is that close to the optimum.
+    let tol = 10.0 * Settings::default().tol_reduction_epigraph;
+    assert!(
+        (ja - jb).abs() <= tol * ja.abs().max(1.0),
+        "optimal values differ: {ja} before, {jb} now"
+    );
+}
+
+#[test]
+fn uturn_least_squares_plans_unchanged() {
+    for o in [
+        Objective::TractorCentering,
+        Objective::TrailerCentering,
+        Objective::WeightedCentering,
+    ] {
+        same_plan("paper-uturn", o);
+    }
+}
+
+#[test]
+fn roundabout_least_squares_plans_unchanged() {
+    for o in [
+        Objective::TractorCentering,
+        Objective::TrailerCentering,
+        Objective::WeightedCentering,
+    ] {
+        same_plan("paper-roundabout", o);
+    }
+}
+
+#[test]
+fn obstacles_j1_j3_plans_unchanged() {
+    same_plan("paper-obstacles", Objective::TractorCentering);
+    same_plan("paper-obstacles", Objective::WeightedCentering);
+}
+
+#[test]
+fn obstacles_j2_plan_unchanged() {
+    same_plan("paper-obstacles", Objective::TrailerCentering);
+}
+
+#[test]
+fn uturn_l_infinity_values_unchanged() {
+    same_value("paper-uturn", Objective::MaxAxleDeviation);
+    same_value("paper-uturn", Objective::MaxSideDeviation);
+}
+
+#[test]
+fn roundabout_l_infinity_values_unchanged() {
+    same_value("paper-roundabout", Objective::MaxAxleDeviation);
+    same_value("paper-roundabout", Objective::MaxSideDeviation);
+}
+
+#[test]
+fn infeasible_verdicts_unchanged() {
+    for name in ["blocked-road", "narrow-curve", "tight-curve"] {
+        let (a, b) = both(name, None);
+        println!("{name}: before {}, now {}", a.status, b.status);
+        assert_eq!(a.status, "infeasible", "{name} before");
+        assert_eq!(b.status, "infeasible", "{name} now");
+        assert!(!a.verified && !b.verified);
+        let (ca, cb) = (&a.diagnosis[0].constraint, &b.diagnosis[0].constraint);
+        assert_eq!(ca, cb, "{name}: the binding constraint changed");
+    }
+}
