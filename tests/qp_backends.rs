@@ -505,3 +505,93 @@ fn qps_outside_the_stage_structure_fail_cleanly() {
     // The same backend still solves a good QP afterwards.
     assert_eq!(ric.solve(&sq.qp(), &mut out), QpStatus::Solved);
 }
+
+/// Solves every QP of an SQP cold (whose solution the SQP continues with) and warm-started
+/// (from the previous QP the warm backend solved).
+struct WarmVsCold {
+    cold: RiccatiBackend,
+    warm: RiccatiBackend,
+    other: QpSolution,
+    diffs: Diffs,
+}
+
+impl QpBackend for WarmVsCold {
+    fn solve(&mut self, qp: &QpProblem<'_>, out: &mut QpSolution) -> QpStatus {
+        let st = self.cold.solve(qp, out);
+        let sw = self.warm.solve(qp, &mut self.other);
+        let d = &mut self.diffs;
+        d.qps += 1;
+        if st == QpStatus::Solved {
+            d.solved += 1;
+            d.clarabel_iterations += u64::from(out.iterations);
+            d.riccati_iterations += u64::from(self.other.iterations);
+            if sw == QpStatus::Solved {
+                d.both += 1;
+                compare(qp, out, &self.other, d);
+            }
+        }
+        st
+    }
+
+    fn name(&self) -> &'static str {
+        "warm-vs-cold"
+    }
+}
+
+/// Warm starts solve the same QPs to the same solutions in fewer iterations.
+#[test]
+fn warm_starts_change_no_solution() {
+    for (name, objective) in [
+        ("paper-uturn", Objective::WeightedCentering),
+        ("paper-roundabout", Objective::TrailerCentering),
+        ("paper-obstacles", Objective::WeightedCentering),
+    ] {
+        let p = problem(name, objective);
+        // At the tight tolerance, so that the solutions are accurate enough to be compared.
+        let mut cold = RiccatiBackend::standalone();
+        cold.warm_start = false;
+        cold.tolerance = TIGHT;
+        let mut warm = RiccatiBackend::standalone();
+        warm.tolerance = TIGHT;
+        let mut cmp = WarmVsCold {
+            cold,
+            warm,
+            other: QpSolution::default(),
+            diffs: Diffs::default(),
+        };
+        let sol = sqp::solve(&p, &Settings::default(), &mut cmp);
+        let d = &cmp.diffs;
+        let (started, retried) = cmp.warm.warm_starts;
+        println!(
+            "{name} {}: {:?}, {} QPs, {} solved cold, {} of them warm too; {started} warm starts, \
+             {retried} retried cold; iterations cold {}, warm {}; {d:?}",
+            objective.alias(),
+            sol.status,
+            d.qps,
+            d.solved,
+            d.both,
+            d.clarabel_iterations,
+            d.riccati_iterations
+        );
+        assert!(started > 0, "no QP was warm-started");
+        // A warm start that fails is retried cold, so warm solves every QP cold solves.
+        assert_eq!(d.both, d.solved);
+        assert!(
+            d.objective <= 1e-9,
+            "objectives differ by {:e}",
+            d.objective
+        );
+        assert!(d.max_corridor_dual <= 1e-6);
+        if name == "paper-obstacles" {
+            // Its QPs are the nearly linear ones (see `obstacles_j3_qps_match_clarabel`):
+            // solutions only agree as far as their objectives, and a warm start that stalls
+            // costs its iterations before the cold retry.
+            continue;
+        }
+        assert!(d.x <= 1e-6, "primal solutions differ by {:e}", d.x);
+        assert!(
+            d.riccati_iterations < d.clarabel_iterations,
+            "warm starts did not save iterations"
+        );
+    }
+}
