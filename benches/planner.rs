@@ -19,6 +19,8 @@ fn qp_kernels(c: &mut Criterion) {
     evaluator.evaluate(&initial_guess(&problem), true, &mut ev);
     let mut sub = Subproblem::new(&problem);
     let (delta, mu) = (settings.initial_trust, settings.penalty);
+    // Assembled once here too: the assembly bench may be filtered out.
+    sub.assemble(&problem, &evaluator, &ev, delta, mu, &settings);
     c.bench_function("qp assembly paper-uturn j3 first QP", |b| {
         b.iter(|| sub.assemble(&problem, &evaluator, black_box(&ev), delta, mu, &settings))
     });
@@ -31,6 +33,12 @@ fn qp_kernels(c: &mut Criterion) {
         b.iter(|| be.solve(black_box(&qp), &mut out))
     });
     g.bench_function("riccati", |b| {
+        // Cold: solving the same QP again would start warm from its own solution.
+        let mut be = RiccatiBackend::standalone();
+        be.warm_start = false;
+        b.iter(|| be.solve(black_box(&qp), &mut out))
+    });
+    g.bench_function("riccati warm from its own solution", |b| {
         let mut be = RiccatiBackend::standalone();
         b.iter(|| be.solve(black_box(&qp), &mut out))
     });

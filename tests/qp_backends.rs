@@ -595,3 +595,36 @@ fn warm_starts_change_no_solution() {
         );
     }
 }
+
+/// A QP whose matrices do not match their dimensions (here: never assembled) is a failure
+/// each backend reports, not a panic.
+#[test]
+fn malformed_qps_fail_cleanly() {
+    let p = problem("paper-uturn", Objective::WeightedCentering);
+    let sub = sqp::Subproblem::new(&p);
+    let empty = sub.qp();
+    assert!(!empty.is_well_formed());
+    let mut out = QpSolution::default();
+    assert_eq!(
+        ClarabelBackend::default().solve(&empty, &mut out),
+        QpStatus::Failed
+    );
+    let mut ric = RiccatiBackend::standalone();
+    assert_eq!(ric.solve(&empty, &mut out), QpStatus::Failed);
+    assert!(ric.last_failure().is_some());
+    // One index out of range in an otherwise well-formed QP.
+    let sq = stage_qp(4, false, 1, &[0.3, 0.7, 0.1, 0.9]);
+    assert!(sq.qp().is_well_formed());
+    let mut bad_a = sq.a.clone();
+    bad_a.rowval[0] = bad_a.m;
+    let bad = QpProblem {
+        a: &bad_a,
+        ..sq.qp()
+    };
+    assert!(!bad.is_well_formed());
+    assert_eq!(
+        ClarabelBackend::default().solve(&bad, &mut out),
+        QpStatus::Failed
+    );
+    assert_eq!(ric.solve(&bad, &mut out), QpStatus::Failed);
+}

@@ -37,6 +37,11 @@ fn to_clarabel(m: &super::CscMatrix) -> ClCsc<f64> {
 
 impl QpBackend for ClarabelBackend {
     fn solve(&mut self, qp: &QpProblem<'_>, out: &mut QpSolution) -> QpStatus {
+        // Clarabel asserts on malformed matrices; a QP that is not well formed is a failure
+        // to report, not a reason to abort.
+        if !qp.is_well_formed() {
+            return QpStatus::Failed;
+        }
         let p = to_clarabel(qp.p);
         let a = to_clarabel(qp.a);
         let n_in = qp.a.m - qp.n_eq;

@@ -49,6 +49,29 @@ pub struct QpProblem<'a> {
     pub layout: Option<StageLayout>,
 }
 
+impl QpProblem<'_> {
+    /// Whether the dimensions agree (`P` is `n x n`, `A` is `m x n`, `q` and `b` match, the
+    /// column pointers are complete and monotone, every row index is in range).
+    pub fn is_well_formed(&self) -> bool {
+        let csc_ok = |c: &CscMatrix| {
+            c.colptr.len() == c.n + 1
+                && c.colptr[0] == 0
+                && c.colptr.windows(2).all(|w| w[0] <= w[1])
+                && c.colptr[c.n] == c.rowval.len()
+                && c.rowval.len() == c.nzval.len()
+                && c.rowval.iter().all(|&r| r < c.m)
+        };
+        let n = self.p.n;
+        csc_ok(self.p)
+            && csc_ok(self.a)
+            && self.p.m == n
+            && self.a.n == n
+            && self.q.len() == n
+            && self.b.len() == self.a.m
+            && self.n_eq <= self.a.m
+    }
+}
+
 /// Outcome of a QP solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum QpStatus {

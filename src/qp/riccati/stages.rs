@@ -180,6 +180,9 @@ impl Stages {
 
     /// Reads `qp` into the stage representation, checking that it fits.
     pub(super) fn build(&mut self, qp: &QpProblem<'_>) -> Result<(), Fault> {
+        if !qp.is_well_formed() {
+            return Err("the QP's dimensions do not agree");
+        }
         let l = qp.layout.ok_or("the QP has no stage layout")?;
         let n = l.stages;
         let n_var = qp.p.n;
