@@ -73,18 +73,30 @@ fn kernels(c: &mut Criterion) {
     });
 }
 
+/// The cases of `tractrix bench`: every paper scenario with every objective (the obstacle
+/// scenario with j3) with the default backend, and the first three with Clarabel too.
 fn plans(c: &mut Criterion) {
     let mut g = c.benchmark_group("plan");
     g.sample_size(10);
-    for (name, objective) in [
-        ("paper-uturn", Objective::TractorCentering),
-        ("paper-uturn", Objective::WeightedCentering),
-        ("paper-roundabout", Objective::WeightedCentering),
-    ] {
+    let mut cases: Vec<(&str, Objective)> = Vec::new();
+    for name in ["paper-uturn", "paper-roundabout"] {
+        cases.extend(Objective::ALL.iter().map(|&o| (name, o)));
+    }
+    cases.push(("paper-obstacles", Objective::WeightedCentering));
+    for (name, objective) in cases {
         let mut problem = builtin(name).unwrap().problem().unwrap();
         problem.objective = objective;
         let settings = Settings::default();
+        let compare = matches!(
+            (name, objective),
+            ("paper-uturn", Objective::TractorCentering)
+                | ("paper-uturn", Objective::WeightedCentering)
+                | ("paper-roundabout", Objective::WeightedCentering)
+        );
         for qp in QpChoice::ALL {
+            if qp != QpChoice::default() && !compare {
+                continue;
+            }
             g.bench_function(format!("{name} {} {}", objective.alias(), qp.name()), |b| {
                 b.iter(|| sqp::solve(&problem, &settings, qp.backend().as_mut()))
             });

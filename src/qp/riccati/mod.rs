@@ -267,6 +267,7 @@ impl QpBackend for RiccatiBackend {
             self.warm_starts.0 += 1;
             if status != QpStatus::Solved {
                 self.warm_starts.1 += 1;
+                self.failure = None;
                 let used = out.iterations;
                 status = self.attempt(qp, out, false);
                 out.iterations += used;
