@@ -4,7 +4,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use tractrix::ocp::{Evaluation, Evaluator, Objective};
+use tractrix::ocp::{Evaluation, Evaluator, Objective, Problem};
 use tractrix::qp::{QpBackend, QpSolution, RiccatiBackend};
 use tractrix::scenario::builtin;
 use tractrix::sqp::{initial_guess, Settings, Subproblem};
@@ -38,34 +38,51 @@ fn allocations() -> u64 {
     ALLOCATIONS.with(Cell::get)
 }
 
-/// Evaluates, assembles and solves around `kappas`; returns the allocations it made.
-#[allow(clippy::too_many_arguments)]
-fn round(
-    problem: &tractrix::ocp::Problem,
-    evaluator: &Evaluator<'_>,
-    kappas: &[f64],
-    ev: &mut Evaluation,
-    sub: &mut Subproblem,
-    backend: &mut RiccatiBackend,
-    out: &mut QpSolution,
-    settings: &Settings,
-) -> u64 {
-    let before = allocations();
-    evaluator.evaluate(kappas, true, ev);
-    sub.assemble(
-        problem,
-        evaluator,
-        ev,
-        settings.initial_trust,
-        settings.penalty,
-        settings,
-    );
-    // Solved or not (the first j5 QP, from a start far off its optimum, runs to the
-    // iteration limit), the solve must have worked through its iterations in place.
-    let _status = backend.solve(&sub.qp(), out);
-    let made = allocations() - before;
-    assert!(out.iterations > 0 && !out.x.is_empty());
-    made
+/// The buffers of one SQP iteration for one problem.
+struct Rig<'a> {
+    problem: &'a Problem,
+    settings: Settings,
+    evaluator: Evaluator<'a>,
+    ev: Evaluation,
+    sub: Subproblem,
+    backend: RiccatiBackend,
+    out: QpSolution,
+}
+
+impl<'a> Rig<'a> {
+    fn new(problem: &'a Problem) -> Rig<'a> {
+        let settings = Settings::default();
+        Rig {
+            problem,
+            evaluator: Evaluator::new(problem).skipping_far_points(settings.activation_distance),
+            settings,
+            ev: Evaluation::default(),
+            sub: Subproblem::new(problem),
+            backend: RiccatiBackend::standalone(),
+            out: QpSolution::default(),
+        }
+    }
+
+    /// Evaluates, assembles and solves around `kappas`; returns the allocations it made.
+    fn round(&mut self, kappas: &[f64]) -> u64 {
+        let before = allocations();
+        self.evaluator.evaluate(kappas, true, &mut self.ev);
+        let s = &self.settings;
+        self.sub.assemble(
+            self.problem,
+            &self.evaluator,
+            &self.ev,
+            s.initial_trust,
+            s.penalty,
+            s,
+        );
+        // Solved or not (the first j5 QP, from a start far off its optimum, runs to the
+        // iteration limit), the solve must have worked through its iterations in place.
+        let _status = self.backend.solve(&self.sub.qp(), &mut self.out);
+        let made = allocations() - before;
+        assert!(self.out.iterations > 0 && !self.out.x.is_empty());
+        made
+    }
 }
 
 #[test]
@@ -77,63 +94,18 @@ fn evaluation_assembly_and_qp_solve_allocate_nothing_when_warm() {
     ] {
         let mut problem = builtin(name).unwrap().problem().unwrap();
         problem.objective = objective;
-        let settings = Settings::default();
-        let evaluator = Evaluator::new(&problem).skipping_far_points(settings.activation_distance);
         let kappas = initial_guess(&problem);
         // A second iterate near the first, as the SQP's next one is: the same buffers must
         // serve it although its rows differ.
         let nudged: Vec<f64> = kappas.iter().map(|k| 0.999 * k).collect();
-        let mut ev = Evaluation::default();
-        let mut sub = Subproblem::new(&problem);
-        let mut backend = RiccatiBackend::standalone();
-        let mut out = QpSolution::default();
-        let first = round(
-            &problem,
-            &evaluator,
-            &kappas,
-            &mut ev,
-            &mut sub,
-            &mut backend,
-            &mut out,
-            &settings,
+        let mut rig = Rig::new(&problem);
+        assert!(
+            rig.round(&kappas) > 0,
+            "the counter sees the first round's buffers"
         );
-        assert!(first > 0, "the counter sees the first round's buffers");
-        let again = round(
-            &problem,
-            &evaluator,
-            &kappas,
-            &mut ev,
-            &mut sub,
-            &mut backend,
-            &mut out,
-            &settings,
-        );
-        assert_eq!(
-            again,
-            0,
-            "{name} {}: the warm round allocated",
-            objective.alias()
-        );
-        let _ = round(
-            &problem,
-            &evaluator,
-            &nudged,
-            &mut ev,
-            &mut sub,
-            &mut backend,
-            &mut out,
-            &settings,
-        );
-        let back = round(
-            &problem,
-            &evaluator,
-            &kappas,
-            &mut ev,
-            &mut sub,
-            &mut backend,
-            &mut out,
-            &settings,
-        );
-        assert_eq!(back, 0, "{name} {}: returning allocated", objective.alias());
+        let what = format!("{name} {}", objective.alias());
+        assert_eq!(rig.round(&kappas), 0, "{what}: the warm round allocated");
+        let _ = rig.round(&nudged);
+        assert_eq!(rig.round(&kappas), 0, "{what}: returning allocated");
     }
 }

@@ -159,17 +159,7 @@ impl QpWorkspace {
         let t_asm = std::time::Instant::now();
         let model_const = self.assemble(problem, evaluator, ev, trial, delta, mu, settings);
         self.assemble_time += t_asm.elapsed().as_secs_f64();
-        let tq = std::time::Instant::now();
-        let qp = QpProblem {
-            p: &self.p,
-            q: &self.q,
-            a: &self.a,
-            b: &self.b,
-            n_eq: self.n_eq,
-            layout: Some(self.layout()),
-        };
-        let status = backend.solve(&qp, &mut self.sol);
-        self.qp_time += tq.elapsed().as_secs_f64();
+        let status = self.solve_assembled(backend);
         self.last_iterations = self.sol.iterations;
         let x = &self.sol.x;
         if x.len() != self.p.n {
@@ -178,6 +168,17 @@ impl QpWorkspace {
         let value = 0.5 * self.p.quad_form_upper(x)
             + self.q.iter().zip(x.iter()).map(|(a, b)| a * b).sum::<f64>();
         (status, model_const + value)
+    }
+
+    /// Solves the assembled QP into `self.sol`, timed.
+    fn solve_assembled(&mut self, backend: &mut dyn QpBackend) -> QpStatus {
+        let tq = std::time::Instant::now();
+        // The solution's buffers move out and back so that the QP can borrow the rest.
+        let mut sol = std::mem::take(&mut self.sol);
+        let status = backend.solve(&self.qp(), &mut sol);
+        self.sol = sol;
+        self.qp_time += tq.elapsed().as_secs_f64();
+        status
     }
 
     /// The QP of the last [`QpWorkspace::assemble`].
@@ -430,17 +431,7 @@ impl QpWorkspace {
                 self.b[row] -= c1 - lin;
             }
         }
-        let qp = QpProblem {
-            p: &self.p,
-            q: &self.q,
-            a: &self.a,
-            b: &self.b,
-            n_eq: self.n_eq,
-            layout: Some(self.layout()),
-        };
-        let tq = std::time::Instant::now();
-        let status = backend.solve(&qp, &mut self.sol);
-        self.qp_time += tq.elapsed().as_secs_f64();
+        let status = self.solve_assembled(backend);
         self.last_iterations += self.sol.iterations;
         status
     }
