@@ -246,7 +246,7 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
         .set_x_label("arc length along the reference line s [m]");
     // Shade the curves of the reference line.
     for seg in problem.road.line.segments() {
-        if seg.k0 != 0.0 || seg.k1 != 0.0 {
+        if seg.is_curved() {
             chart.add_x_band(
                 seg.s0,
                 seg.s0 + seg.length,

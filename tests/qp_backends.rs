@@ -219,6 +219,13 @@ const WELL_POSED: Expect = Expect {
     x: Some(1e-5),
 };
 
+/// The L-infinity objectives: nearly linear QPs, some left to the fallback, solutions
+/// ill-determined (see [`Expect::x`]).
+const L_INFINITY: Expect = Expect {
+    solved_share: 0.8,
+    x: None,
+};
+
 #[test]
 fn uturn_j1_qps_match_clarabel() {
     same_qps("paper-uturn", Objective::TractorCentering, WELL_POSED);
@@ -236,20 +243,12 @@ fn roundabout_j3_qps_match_clarabel() {
 
 #[test]
 fn uturn_j4_qps_match_clarabel() {
-    let expect = Expect {
-        solved_share: 0.8,
-        x: None,
-    };
-    same_qps("paper-uturn", Objective::MaxAxleDeviation, expect);
+    same_qps("paper-uturn", Objective::MaxAxleDeviation, L_INFINITY);
 }
 
 #[test]
 fn uturn_j5_qps_match_clarabel() {
-    let expect = Expect {
-        solved_share: 0.8,
-        x: None,
-    };
-    same_qps("paper-uturn", Objective::MaxSideDeviation, expect);
+    same_qps("paper-uturn", Objective::MaxSideDeviation, L_INFINITY);
 }
 
 #[test]

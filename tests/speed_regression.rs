@@ -98,24 +98,22 @@ fn same_value(name: &str, objective: Objective) {
     );
 }
 
+const LEAST_SQUARES: [Objective; 3] = [
+    Objective::TractorCentering,
+    Objective::TrailerCentering,
+    Objective::WeightedCentering,
+];
+
 #[test]
 fn uturn_least_squares_plans_unchanged() {
-    for o in [
-        Objective::TractorCentering,
-        Objective::TrailerCentering,
-        Objective::WeightedCentering,
-    ] {
+    for o in LEAST_SQUARES {
         same_plan("paper-uturn", o);
     }
 }
 
 #[test]
 fn roundabout_least_squares_plans_unchanged() {
-    for o in [
-        Objective::TractorCentering,
-        Objective::TrailerCentering,
-        Objective::WeightedCentering,
-    ] {
+    for o in LEAST_SQUARES {
         same_plan("paper-roundabout", o);
     }
 }

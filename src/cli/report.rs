@@ -977,11 +977,8 @@ fn results_md(d: &ReportData) -> String {
             .problem
             .road
             .line
-            .segments()
-            .iter()
-            .filter(|g| g.k0 != 0.0 || g.k1 != 0.0)
-            .map(|g| g.s0 + g.length)
-            .fold(f64::NEG_INFINITY, f64::max);
+            .last_curve_end()
+            .unwrap_or(f64::NEG_INFINITY);
         let body = if m.tractor.max_left >= m.trailer.max_left {
             "tractor"
         } else {

@@ -232,18 +232,9 @@ impl AfterCurve {
     /// Measures a run. Without a curve the window is the whole plan.
     pub fn of(run: &ObjectiveRun) -> AfterCurve {
         let p = &run.problem;
-        let exit = p
-            .road
-            .line
-            .segments()
-            .iter()
-            .filter(|s| s.k0 != 0.0 || s.k1 != 0.0)
-            .map(|s| s.s0 + s.length)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let s_from = if exit.is_finite() {
-            exit + p.vehicle.overall_length()
-        } else {
-            f64::NEG_INFINITY
+        let s_from = match p.road.line.last_curve_end() {
+            Some(exit) => exit + p.vehicle.overall_length(),
+            None => f64::NEG_INFINITY,
         };
         let samples = &run.outcome.plan.samples;
         let mut window: Vec<_> = samples.iter().filter(|x| x.s >= s_from).collect();

@@ -162,7 +162,7 @@ pub fn comparison_se_chart(title: &str, runs: &[ObjectiveRun]) -> Chart {
     };
     let road = &first.problem.road;
     for seg in road.line.segments() {
-        if seg.k0 != 0.0 || seg.k1 != 0.0 {
+        if seg.is_curved() {
             chart.add_x_band(
                 seg.s0,
                 seg.s0 + seg.length,

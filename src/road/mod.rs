@@ -161,6 +161,15 @@ impl ReferenceLine {
         &self.segments
     }
 
+    /// Where the last curved piece ends; `None` on a line without curves.
+    pub fn last_curve_end(&self) -> Option<f64> {
+        self.segments
+            .iter()
+            .filter(|g| g.is_curved())
+            .map(Segment::s_end)
+            .reduce(f64::max)
+    }
+
     /// Index of the segment holding `s` (clamped to the first / last one).
     pub fn segment_index(&self, s: f64) -> usize {
         match self

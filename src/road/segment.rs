@@ -55,6 +55,16 @@ pub struct Segment {
 }
 
 impl Segment {
+    /// Whether the piece bends (an arc or a clothoid, not a straight line).
+    pub fn is_curved(&self) -> bool {
+        self.k0 != 0.0 || self.k1 != 0.0
+    }
+
+    /// Arc length of the segment end along the whole reference line.
+    pub fn s_end(&self) -> f64 {
+        self.s0 + self.length
+    }
+
     /// A segment starting at the given pose. `length` must be positive and finite.
     pub fn new(s0: f64, length: f64, start: (f64, f64, f64), k0: f64, k1: f64) -> Segment {
         let mut seg = Segment {
