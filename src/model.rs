@@ -12,8 +12,11 @@
 use crate::road::ReferenceLine;
 use crate::vehicle::Vehicle;
 
+/// Number of state components.
+pub const NZ: usize = 3;
+
 /// Road-aligned state `(e_y, e_psi, beta)`.
-pub type State = [f64; 3];
+pub type State = [f64; NZ];
 
 /// Jacobian of one step: rows are `(e_y, e_psi, beta)` at the end, columns
 /// `(e_y, e_psi, beta, kappa)` at the start.

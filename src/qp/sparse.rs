@@ -1,4 +1,5 @@
-//! Compressed-sparse-column matrices assembled from triplets into reused buffers.
+//! Compressed-sparse-column matrices assembled from triplets, for the sparse form of a stage
+//! QP that the reference backend solves.
 
 /// A compressed-sparse-column matrix.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -15,31 +16,6 @@ pub struct CscMatrix {
     pub nzval: Vec<f64>,
 }
 
-impl CscMatrix {
-    /// `y = A x`.
-    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
-        y.iter_mut().for_each(|v| *v = 0.0);
-        for c in 0..self.n {
-            for k in self.colptr[c]..self.colptr[c + 1] {
-                y[self.rowval[k]] += self.nzval[k] * x[c];
-            }
-        }
-    }
-
-    /// `x' A x` for a matrix holding the upper triangle of a symmetric one.
-    pub fn quad_form_upper(&self, x: &[f64]) -> f64 {
-        let mut acc = 0.0;
-        for c in 0..self.n {
-            for k in self.colptr[c]..self.colptr[c + 1] {
-                let r = self.rowval[k];
-                let v = self.nzval[k] * x[r] * x[c];
-                acc += if r == c { v } else { 2.0 * v };
-            }
-        }
-        acc
-    }
-}
-
 /// Collects `(row, col, value)` entries and compresses them, summing duplicates. Its buffers
 /// are kept between uses so that repeated assembly does not allocate once warmed up.
 #[derive(Debug, Clone, Default)]
@@ -53,36 +29,12 @@ pub struct TripletBuilder {
 }
 
 impl TripletBuilder {
-    /// Forgets the entries, keeps the capacity.
-    pub fn clear(&mut self) {
-        self.rows.clear();
-        self.cols.clear();
-        self.vals.clear();
-    }
-
     /// Adds `value` at `(row, col)`.
     #[inline]
     pub fn push(&mut self, row: usize, col: usize, value: f64) {
         self.rows.push(row);
         self.cols.push(col);
         self.vals.push(value);
-    }
-
-    /// Calls `f(row, col, value)` for every entry pushed.
-    pub fn for_each(&self, mut f: impl FnMut(usize, usize, f64)) {
-        for k in 0..self.rows.len() {
-            f(self.rows[k], self.cols[k], self.vals[k]);
-        }
-    }
-
-    /// Number of entries pushed.
-    pub fn len(&self) -> usize {
-        self.rows.len()
-    }
-
-    /// True when nothing was pushed.
-    pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
     }
 
     /// Compresses into `out` (an `m x n` matrix), rows sorted within each column, duplicates

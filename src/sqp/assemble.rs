@@ -1,83 +1,54 @@
-//! Assembly of the sparse QP subproblem around an evaluated iterate.
+//! Assembly of the stage QP of one SQP iteration around an evaluated iterate.
 //!
-//! Variable layout (stage-wise, states stay variables — no condensing):
-//! `[dz_1 .. dz_N (3 each) | dkappa_1 .. dkappa_{N-1} | t (epigraph objectives) | slacks]`.
-//! `dz_0 = 0` and `dkappa_0 = 0` are fixed by the initial condition.
+//! Stage `st = i - 1` of the [`StageQp`] holds sample `i = 1 .. N`: its state step `dz_i`
+//! and, for `i < N`, the curvature step `dkappa_i`. `dz_1 = 0` and `dkappa_0 = 0` are fixed by
+//! the initial condition. Every block is written straight into the stage arrays.
 
-use crate::ocp::{Evaluation, Evaluator, Objective, Problem};
-use crate::qp::{
-    CscMatrix, QpBackend, QpProblem, QpSolution, QpStatus, StageLayout, TripletBuilder,
-};
+use crate::ocp::{Evaluation, Evaluator, Objective, PointRecord, Problem};
+use crate::qp::{QpBackend, QpStatus, StageQp, StageSolution};
 use crate::sqp::{clamp_step, Settings};
+use std::time::Instant;
+
+/// One elastic corridor row of the last QP: the point record it constrains, its stage, and
+/// whether it bounds the point from above.
+#[derive(Debug, Clone, Copy)]
+struct CorridorRow {
+    row: usize,
+    record: usize,
+    stage: usize,
+    upper: bool,
+}
 
 /// Buffers reused across SQP iterations.
 pub(crate) struct QpWorkspace {
-    p_trip: TripletBuilder,
-    a_eq: TripletBuilder,
-    a_in: TripletBuilder,
-    p: CscMatrix,
-    a: CscMatrix,
-    q: Vec<f64>,
-    b: Vec<f64>,
-    b_in: Vec<f64>,
-    sol: QpSolution,
-    n_stage: usize,
-    n_var_base: usize,
-    last_iterations: u32,
-    /// Row (in the stacked matrix) of each elastic corridor row.
-    corridor_rows: Vec<usize>,
-    /// For each corridor row: the point record it constrains, its sample, and whether it is
-    /// the upper bound.
-    corridor_meta: Vec<(usize, usize, bool)>,
+    qp: StageQp,
+    sol: StageSolution,
+    corridor: Vec<CorridorRow>,
     /// Per point record: bit 0 set when its upper corridor row was in the last QP, bit 1 for
     /// the lower one.
     included: Vec<u8>,
+    last_iterations: u32,
     /// Seconds spent inside the QP backend.
     pub(crate) qp_time: f64,
     /// Seconds spent assembling QPs.
     pub(crate) assemble_time: f64,
-    n_eq: usize,
 }
 
+/// Tiny curvature on the curvature steps: it keeps the Newton systems of the nearly linear
+/// L-infinity subproblems well posed without changing their solutions measurably.
+const KAPPA_REGULARISATION: f64 = 1e-10;
+
 impl QpWorkspace {
-    pub(crate) fn new(problem: &Problem) -> QpWorkspace {
-        let n = problem.n;
-        let epi = usize::from(problem.objective.is_epigraph());
+    pub(crate) fn new() -> QpWorkspace {
         QpWorkspace {
-            p_trip: TripletBuilder::default(),
-            a_eq: TripletBuilder::default(),
-            a_in: TripletBuilder::default(),
-            p: CscMatrix::default(),
-            a: CscMatrix::default(),
-            q: Vec::new(),
-            b: Vec::new(),
-            b_in: Vec::new(),
-            sol: QpSolution::default(),
-            n_stage: n,
-            n_var_base: 3 * n + (n - 1) + epi,
-            last_iterations: 0,
-            corridor_rows: Vec::new(),
-            corridor_meta: Vec::new(),
+            qp: StageQp::default(),
+            sol: StageSolution::default(),
+            corridor: Vec::new(),
             included: Vec::new(),
+            last_iterations: 0,
             qp_time: 0.0,
             assemble_time: 0.0,
-            n_eq: 0,
         }
-    }
-
-    #[inline]
-    fn zi(&self, i: usize, c: usize) -> usize {
-        3 * (i - 1) + c
-    }
-
-    #[inline]
-    fn ki(&self, i: usize) -> usize {
-        3 * self.n_stage + i - 1
-    }
-
-    #[inline]
-    fn ti(&self) -> usize {
-        4 * self.n_stage - 1
     }
 
     /// True when `trial` violates a corridor bound whose row was not in the last QP: the
@@ -93,24 +64,21 @@ impl QpWorkspace {
     /// Point records (indices into `Evaluation::points`) that have a corridor row in the last
     /// QP.
     pub(crate) fn corridor_points(&self) -> impl Iterator<Item = usize> + '_ {
-        self.corridor_meta.iter().map(|m| m.0)
+        self.corridor.iter().map(|c| c.record)
     }
 
     /// Largest multiplier of the elastic corridor rows in the last solution.
     pub(crate) fn max_corridor_dual(&self) -> f64 {
-        self.corridor_rows
+        self.corridor
             .iter()
-            .filter_map(|&r| self.sol.y.get(r))
-            .fold(0.0, |a, &b| a.max(b))
+            .map(|c| self.sol.row_dual[c.row])
+            .fold(0.0, f64::max)
     }
 
     /// Sum of the elastic slacks of the last solution: the corridor violation the QP's
     /// linearisation predicts for its step.
     pub(crate) fn slack_sum(&self) -> f64 {
-        self.sol
-            .x
-            .get(self.n_var_base..)
-            .map_or(0.0, |s| s.iter().map(|v| v.max(0.0)).sum())
+        self.sol.sigma.iter().map(|v| v.max(0.0)).sum()
     }
 
     pub(crate) fn last_qp_iterations(&self) -> u32 {
@@ -119,10 +87,7 @@ impl QpWorkspace {
 
     /// Largest |dkappa| of the last solution.
     pub(crate) fn step_kappa_max(&self) -> f64 {
-        let n = self.n_stage;
-        (1..n)
-            .map(|i| self.sol.x[self.ki(i)].abs())
-            .fold(0.0, f64::max)
+        self.sol.u.iter().fold(0.0, |a, b| a.max(b.abs()))
     }
 
     /// The trial curvature sequence `kappa + dkappa`, cleaned onto the curvature and rate
@@ -135,7 +100,7 @@ impl QpWorkspace {
         for i in 1..kappas.len() {
             let prev = out[i - 1];
             out.push(clamp_step(
-                kappas[i] + self.sol.x[self.ki(i)],
+                kappas[i] + self.sol.u[i - 1],
                 prev,
                 rate,
                 v.max_curvature,
@@ -155,47 +120,32 @@ impl QpWorkspace {
         mu: f64,
         settings: &Settings,
         backend: &mut dyn QpBackend,
+        deadline: Option<Instant>,
     ) -> (QpStatus, f64) {
-        let t_asm = std::time::Instant::now();
+        let t_asm = Instant::now();
         let model_const = self.assemble(problem, evaluator, ev, trial, delta, mu, settings);
         self.assemble_time += t_asm.elapsed().as_secs_f64();
-        let status = self.solve_assembled(backend);
+        let status = self.solve_assembled(backend, deadline);
         self.last_iterations = self.sol.iterations;
-        let x = &self.sol.x;
-        if x.len() != self.p.n {
-            return (QpStatus::Failed, f64::INFINITY);
-        }
-        let value = 0.5 * self.p.quad_form_upper(x)
-            + self.q.iter().zip(x.iter()).map(|(a, b)| a * b).sum::<f64>();
-        (status, model_const + value)
+        (status, model_const + self.qp.objective(&self.sol))
     }
 
     /// Solves the assembled QP into `self.sol`, timed.
-    fn solve_assembled(&mut self, backend: &mut dyn QpBackend) -> QpStatus {
-        let tq = std::time::Instant::now();
-        // The solution's buffers move out and back so that the QP can borrow the rest.
-        let mut sol = std::mem::take(&mut self.sol);
-        let status = backend.solve(&self.qp(), &mut sol);
-        self.sol = sol;
+    fn solve_assembled(&mut self, backend: &mut dyn QpBackend, deadline: Option<Instant>) -> QpStatus {
+        let tq = Instant::now();
+        let status = backend.solve(&self.qp, &mut self.sol, deadline);
         self.qp_time += tq.elapsed().as_secs_f64();
         status
     }
 
     /// The QP of the last [`QpWorkspace::assemble`].
-    pub(crate) fn qp(&self) -> QpProblem<'_> {
-        QpProblem {
-            p: &self.p,
-            q: &self.q,
-            a: &self.a,
-            b: &self.b,
-            n_eq: self.n_eq,
-            layout: Some(self.layout()),
-        }
+    pub(crate) fn qp(&self) -> &StageQp {
+        &self.qp
     }
 
     /// Builds the QP around `ev` (with the rows `trial` asks for, see [`QpWorkspace::solve`])
     /// into the workspace's buffers; returns the constant of the model merit (the objective
-    /// terms the QP's `1/2 x'Px + q'x` leaves out).
+    /// terms the QP leaves out).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn assemble(
         &mut self,
@@ -208,200 +158,192 @@ impl QpWorkspace {
         settings: &Settings,
     ) -> f64 {
         let n = problem.n;
+        let nz = crate::model::NZ;
+        self.qp.reset(n, nz, problem.objective.is_epigraph());
+        self.qp.penalty = mu;
+        self.dynamics(ev);
+        self.input_limits(problem, ev, delta);
+        self.curvature_smoothness(ev);
+        let mut model_const = ev.j_kappa;
+        if !problem.objective.is_epigraph() {
+            model_const += ev.j_e;
+            self.least_squares(problem, ev);
+        } else {
+            self.qp.qt = 1.0;
+        }
+        self.rows(problem, evaluator, ev, trial, settings);
+        if std::env::var("ROWHIST").is_ok() {
+            let mut hist = [0usize; 6];
+            for &h in &self.qp.rows.h { let b = if h < 0.0 { 0 } else if h < 0.1 { 1 } else if h < 0.3 { 2 } else if h < 0.6 { 3 } else if h < 1.0 { 4 } else { 5 }; hist[b] += 1; }
+            eprintln!("rows by distance (<0, <0.1, <0.3, <0.6, <1, <2): {hist:?}");
+        }
+        model_const
+    }
+
+    /// `dz_{i+1} = A_i dz_i + B_i dkappa_i` for `i = 1 .. N - 1` (stage `i - 1`).
+    fn dynamics(&mut self, ev: &Evaluation) {
+        let nz = self.qp.nz;
+        for st in 0..self.qp.n - 1 {
+            let jac = &ev.jacobians[st + 1];
+            for r in 0..nz {
+                for c in 0..nz {
+                    self.qp.a[st * nz * nz + r * nz + c] = jac[r][c];
+                }
+                self.qp.b[st * nz + r] = jac[r][nz];
+            }
+        }
+    }
+
+    /// Curvature limits with the trust region, and the rate limits.
+    fn input_limits(&mut self, problem: &Problem, ev: &Evaluation, delta: f64) {
         let v = &problem.vehicle;
         let kmax = v.max_curvature;
         let rate = v.max_curvature_rate * problem.ds;
+        for st in 0..self.qp.n - 1 {
+            let i = st + 1;
+            let k = ev.kappas[i];
+            self.qp.u_hi[st] = (kmax - k).min(delta);
+            self.qp.u_lo[st] = -(kmax + k).min(delta);
+            let d = k - ev.kappas[i - 1];
+            self.qp.r_hi[st] = rate - d;
+            self.qp.r_lo[st] = -(rate + d);
+        }
+    }
+
+    /// `J_kappa = sum_{i=1}^{N-1} (kappa_i - kappa_{i-1})^2` with `dkappa_0 = 0`.
+    fn curvature_smoothness(&mut self, ev: &Evaluation) {
+        let qp = &mut self.qp;
+        for st in 0..qp.n - 1 {
+            let i = st + 1;
+            let r = ev.kappas[i] - ev.kappas[i - 1];
+            // (r + u_st - u_{st-1})^2, whole in stage st so that its block is semidefinite.
+            qp.huu[st] += 2.0 + KAPPA_REGULARISATION;
+            qp.qu[st] += 2.0 * r;
+            if st >= 1 {
+                qp.hpp[st] += 2.0;
+                qp.hup[st] -= 2.0;
+                qp.qu[st - 1] -= 2.0 * r;
+            }
+        }
+    }
+
+    /// Gauss-Newton blocks of the least-squares objectives.
+    fn least_squares(&mut self, problem: &Problem, ev: &Evaluation) {
+        let nz = self.qp.nz;
+        let kw = problem.k;
+        let (w_t, w_r) = match problem.objective {
+            Objective::TractorCentering => (1.0, 0.0),
+            Objective::TrailerCentering => (0.0, 1.0),
+            _ => (1.0 - kw, kw),
+        };
+        for st in 0..self.qp.n {
+            let i = st + 1;
+            let g = ev.trailer_grad[i];
+            let mut c = [0.0; crate::model::NZ];
+            for (a, ca) in c.iter_mut().enumerate() {
+                *ca = w_r * g[a];
+            }
+            c[0] += w_t;
+            let r = w_t * ev.states[i][0] + w_r * ev.trailer_e[i];
+            for a in 0..nz {
+                self.qp.qz[st * nz + a] += 2.0 * r * c[a];
+                for b in 0..nz {
+                    self.qp.hzz[st * nz * nz + a * nz + b] += 2.0 * c[a] * c[b];
+                }
+            }
+        }
+    }
+
+    /// Epigraph rows (L-infinity objectives) and elastic corridor rows, stage by stage.
+    fn rows(
+        &mut self,
+        problem: &Problem,
+        evaluator: &Evaluator<'_>,
+        ev: &Evaluation,
+        trial: Option<&Evaluation>,
+        settings: &Settings,
+    ) {
+        let n = problem.n;
         let np = evaluator.n_points();
         let objective = problem.objective;
-
-        self.p_trip.clear();
-        self.a_eq.clear();
-        self.a_in.clear();
-        self.q.clear();
-        self.q.resize(self.n_var_base, 0.0);
-        self.b.clear();
-        self.b_in.clear();
-        let mut n_var = self.n_var_base;
-        let mut n_in = 0usize;
-
-        // Dynamics: dz_{i+1} - A_i dz_i - B_i dkappa_i = 0.
-        for i in 0..n {
-            let jac = &ev.jacobians[i];
-            for r in 0..3 {
-                let row = 3 * i + r;
-                self.a_eq.push(row, self.zi(i + 1, r), 1.0);
-                if i >= 1 {
-                    for c in 0..3 {
-                        if jac[r][c] != 0.0 {
-                            self.a_eq.push(row, self.zi(i, c), -jac[r][c]);
-                        }
-                    }
-                    self.a_eq.push(row, self.ki(i), -jac[r][3]);
-                }
-            }
-        }
-        let n_eq = 3 * n;
-        for _ in 0..n_eq {
-            self.b.push(0.0);
-        }
-
-        // Curvature limits with the trust region, and rate limits.
-        for i in 1..n {
-            let k = ev.kappas[i];
-            self.push_in(&[(self.ki(i), 1.0)], (kmax - k).min(delta), &mut n_in);
-            self.push_in(&[(self.ki(i), -1.0)], (kmax + k).min(delta), &mut n_in);
-            let d = k - ev.kappas[i - 1];
-            if i >= 2 {
-                let (a, b) = (self.ki(i), self.ki(i - 1));
-                self.push_in(&[(a, 1.0), (b, -1.0)], rate - d, &mut n_in);
-                self.push_in(&[(a, -1.0), (b, 1.0)], rate + d, &mut n_in);
-            } else {
-                let a = self.ki(i);
-                self.push_in(&[(a, 1.0)], rate - d, &mut n_in);
-                self.push_in(&[(a, -1.0)], rate + d, &mut n_in);
-            }
-        }
-
-        // J_kappa = sum_{i=1}^{N-1} (kappa_i - kappa_{i-1})^2, in 1/2 x'Px + q'x form.
-        for i in 1..n {
-            let r = ev.kappas[i] - ev.kappas[i - 1];
-            let a = self.ki(i);
-            self.p_trip.push(a, a, 2.0);
-            self.q[a] += 2.0 * r;
-            if i >= 2 {
-                let b = self.ki(i - 1);
-                self.p_trip.push(b, b, 2.0);
-                self.p_trip.push(b, a, -2.0);
-                self.q[b] -= 2.0 * r;
-            }
-        }
-
-        // J_e.
-        let kw = problem.k;
-        let mut model_const = ev.j_kappa;
-        match objective {
-            Objective::TractorCentering
-            | Objective::TrailerCentering
-            | Objective::WeightedCentering => {
-                model_const += ev.j_e;
-                for i in 1..=n {
-                    let (w_t, w_r) = match objective {
-                        Objective::TractorCentering => (1.0, 0.0),
-                        Objective::TrailerCentering => (0.0, 1.0),
-                        _ => (1.0 - kw, kw),
-                    };
-                    let g = ev.trailer_grad[i];
-                    let c = [w_t + w_r * g[0], w_r * g[1], w_r * g[2]];
-                    let r = w_t * ev.states[i][0] + w_r * ev.trailer_e[i];
-                    for a in 0..3 {
-                        let col = self.zi(i, a);
-                        self.q[col] += 2.0 * r * c[a];
-                        for b in a..3 {
-                            let val = 2.0 * c[a] * c[b];
-                            if val != 0.0 {
-                                self.p_trip.push(self.zi(i, a), self.zi(i, b), val);
-                            }
-                        }
-                    }
-                }
-            }
-            Objective::MaxAxleDeviation | Objective::MaxSideDeviation => {
-                let t = self.ti();
-                self.q[t] = 1.0;
-                let level = ev.j_e - settings.epigraph_window;
-                let trial_level = level;
-                for i in 1..=n {
-                    if objective == Objective::MaxAxleDeviation {
-                        let ey = ev.states[i][0];
-                        let near = ey.abs() >= level
-                            || trial.is_some_and(|tr| tr.states[i][0].abs() >= trial_level);
-                        if near {
-                            let zc = self.zi(i, 0);
-                            self.push_in(&[(zc, 1.0), (t, -1.0)], -ey, &mut n_in);
-                            self.push_in(&[(zc, -1.0), (t, -1.0)], ey, &mut n_in);
-                        }
-                        let te = ev.trailer_e[i];
-                        let near = te.abs() >= level
-                            || trial.is_some_and(|tr| tr.trailer_e[i].abs() >= trial_level);
-                        if near {
-                            let g = ev.trailer_grad[i];
-                            self.push_epi(i, g, te, t, &mut n_in);
-                        }
-                    } else {
-                        for p in 0..np {
-                            if !evaluator.is_side_point(p) {
-                                continue;
-                            }
-                            let rec = &ev.points[(i - 1) * np + p];
-                            let near = rec.e.abs() >= level
-                                || trial.is_some_and(|tr| {
-                                    tr.points[(i - 1) * np + p].e.abs() >= trial_level
-                                });
-                            if near {
-                                self.push_epi(i, rec.grad, rec.e, t, &mut n_in);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-
-        // Elastic corridor rows for body points near their bounds.
+        let level = ev.j_e - settings.epigraph_window;
         let act = settings.activation_distance;
-        self.corridor_rows.clear();
-        self.corridor_meta.clear();
+        self.corridor.clear();
         self.included.clear();
         self.included.resize(n * np, 0);
-        for i in 1..=n {
+        for st in 0..n {
+            let i = st + 1;
+            match objective {
+                Objective::MaxAxleDeviation => {
+                    let ey = ev.states[i][0];
+                    if ey.abs() >= level || trial.is_some_and(|tr| tr.states[i][0].abs() >= level)
+                    {
+                        let mut g = [0.0; crate::model::NZ];
+                        g[0] = 1.0;
+                        self.push_epigraph(&g, ey);
+                    }
+                    let te = ev.trailer_e[i];
+                    if te.abs() >= level || trial.is_some_and(|tr| tr.trailer_e[i].abs() >= level)
+                    {
+                        self.push_epigraph(&ev.trailer_grad[i], te);
+                    }
+                }
+                Objective::MaxSideDeviation => {
+                    for p in 0..np {
+                        if !evaluator.is_side_point(p) {
+                            continue;
+                        }
+                        let rec = &ev.points[st * np + p];
+                        let near = rec.e.abs() >= level
+                            || trial.is_some_and(|tr| tr.points[st * np + p].e.abs() >= level);
+                        if near {
+                            self.push_epigraph(&rec.grad, rec.e);
+                        }
+                    }
+                }
+                _ => {}
+            }
             for p in 0..np {
-                let idx = (i - 1) * np + p;
+                let idx = st * np + p;
                 let rec = &ev.points[idx];
                 let tr = trial.map(|t| &t.points[idx]);
                 let up_near = rec.upper - rec.e < act || tr.is_some_and(|t| t.e > t.upper);
                 let lo_near = rec.e - rec.lower < act || tr.is_some_and(|t| t.e < t.lower);
                 self.included[idx] = u8::from(up_near) | (u8::from(lo_near) << 1);
-                for (near, grad, rhs, is_upper) in [
-                    (up_near, rec.grad_upper, rec.upper - rec.e, true),
-                    (lo_near, rec.grad_lower, rec.e - rec.lower, false),
-                ] {
-                    if !near {
-                        continue;
-                    }
-                    let sc = n_var;
-                    n_var += 1;
-                    self.q.push(mu);
-                    let row = n_in;
-                    self.corridor_rows.push(n_eq + row);
-                    self.corridor_meta.push((idx, i, is_upper));
-                    for (c, g) in grad.iter().enumerate() {
-                        if *g != 0.0 {
-                            self.a_in.push(row, self.zi(i, c), *g);
-                        }
-                    }
-                    self.a_in.push(row, sc, -1.0);
-                    self.b_in.push(rhs);
-                    n_in += 1;
-                    self.push_in(&[(sc, -1.0)], 0.0, &mut n_in);
+                if up_near {
+                    self.push_corridor(rec, idx, st, true);
+                }
+                if lo_near {
+                    self.push_corridor(rec, idx, st, false);
                 }
             }
+            self.qp.close_stage();
         }
-        self.n_eq = n_eq;
+    }
 
-        // Stack equality and inequality rows.
-        let mut merged = std::mem::take(&mut self.a_eq);
-        merge_rows(&mut merged, &self.a_in, n_eq);
-        self.b.extend_from_slice(&self.b_in);
-        merged.compress_into(n_eq + n_in, n_var, &mut self.a);
-        merged.clear();
-        self.a_eq = merged;
-        // Tiny regularisation on the curvature steps keeps the KKT system well posed for the
-        // nearly linear L-infinity subproblems without changing the solution measurably.
-        for i in 1..n {
-            let a = self.ki(i);
-            self.p_trip.push(a, a, 1e-10);
+    /// `|value + g . dz| <= t` as two rows.
+    fn push_epigraph(&mut self, g: &[f64; crate::model::NZ], value: f64) {
+        let mut neg = *g;
+        for v in neg.iter_mut() {
+            *v = -*v;
         }
-        self.p_trip.compress_into(n_var, n_var, &mut self.p);
-        model_const
+        self.qp.push_row(g, -1.0, -value, false);
+        self.qp.push_row(&neg, -1.0, value, false);
+    }
+
+    fn push_corridor(&mut self, rec: &PointRecord, record: usize, stage: usize, upper: bool) {
+        let (g, rhs) = if upper {
+            (&rec.grad_upper, rec.upper - rec.e)
+        } else {
+            (&rec.grad_lower, rec.e - rec.lower)
+        };
+        self.corridor.push(CorridorRow {
+            row: self.qp.rows.len(),
+            record,
+            stage,
+            upper,
+        });
+        self.qp.push_row(g, 0.0, rhs, true);
     }
 
     /// Second-order correction: shifts the right-hand side of every corridor row by the
@@ -413,65 +355,23 @@ impl QpWorkspace {
         ev: &Evaluation,
         trial: &Evaluation,
         backend: &mut dyn QpBackend,
+        deadline: Option<Instant>,
     ) -> QpStatus {
-        for k in 0..self.corridor_rows.len() {
-            let (idx, i, upper) = self.corridor_meta[k];
-            let (r, t) = (&ev.points[idx], &trial.points[idx]);
-            let (g, c0, c1) = if upper {
-                (r.grad_upper, r.e - r.upper, t.e - t.upper)
+        for k in 0..self.corridor.len() {
+            let c = self.corridor[k];
+            let (r, t) = (&ev.points[c.record], &trial.points[c.record]);
+            let (c0, c1) = if c.upper {
+                (r.e - r.upper, t.e - t.upper)
             } else {
-                (r.grad_lower, r.lower - r.e, t.lower - t.e)
+                (r.lower - r.e, t.lower - t.e)
             };
-            let mut lin = c0;
-            for (c, gc) in g.iter().enumerate() {
-                lin += gc * self.sol.x[self.zi(i, c)];
-            }
-            let row = self.corridor_rows[k];
+            let lin = c0 + self.qp.row_value(c.row, c.stage, &self.sol);
             if (c1 - lin).is_finite() {
-                self.b[row] -= c1 - lin;
+                self.qp.rows.h[c.row] -= c1 - lin;
             }
         }
-        let status = self.solve_assembled(backend);
+        let status = self.solve_assembled(backend, deadline);
         self.last_iterations += self.sol.iterations;
         status
     }
-
-    /// Where the blocks of the assembled QP's columns sit, for structure-exploiting backends.
-    fn layout(&self) -> StageLayout {
-        let n = self.n_stage;
-        StageLayout {
-            stages: n,
-            kappa_offset: 3 * n,
-            epigraph: (self.n_var_base > 4 * n - 1).then(|| self.ti()),
-            slack_offset: self.n_var_base,
-            slacks: self.p.n.saturating_sub(self.n_var_base),
-        }
-    }
-
-    fn push_in(&mut self, entries: &[(usize, f64)], rhs: f64, n_in: &mut usize) {
-        for &(c, v) in entries {
-            self.a_in.push(*n_in, c, v);
-        }
-        self.b_in.push(rhs);
-        *n_in += 1;
-    }
-
-    /// `|value + g . dz_i| <= t` as two rows.
-    fn push_epi(&mut self, i: usize, g: [f64; 3], value: f64, t: usize, n_in: &mut usize) {
-        for sign in [1.0, -1.0] {
-            for (c, gc) in g.iter().enumerate() {
-                if *gc != 0.0 {
-                    self.a_in.push(*n_in, self.zi(i, c), sign * gc);
-                }
-            }
-            self.a_in.push(*n_in, t, -1.0);
-            self.b_in.push(-sign * value);
-            *n_in += 1;
-        }
-    }
-}
-
-/// Appends the inequality triplets below the equality rows.
-fn merge_rows(target: &mut TripletBuilder, rows: &TripletBuilder, offset: usize) {
-    rows.for_each(|r, c, v| target.push(r + offset, c, v));
 }

@@ -33,10 +33,10 @@ pub struct Subproblem {
 }
 
 impl Subproblem {
-    /// Empty buffers for subproblems of `problem`.
-    pub fn new(problem: &Problem) -> Subproblem {
+    /// Empty buffers for subproblems (sized on first use).
+    pub fn new() -> Subproblem {
         Subproblem {
-            ws: QpWorkspace::new(problem),
+            ws: QpWorkspace::new(),
         }
     }
 
@@ -58,8 +58,14 @@ impl Subproblem {
     }
 
     /// The last assembled QP.
-    pub fn qp(&self) -> crate::qp::QpProblem<'_> {
+    pub fn qp(&self) -> &crate::qp::StageQp {
         self.ws.qp()
+    }
+}
+
+impl Default for Subproblem {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
@@ -108,7 +114,7 @@ pub fn solve_from(
     let te = Instant::now();
     evaluator.evaluate(&kappas, true, &mut ev);
     eval_time += te.elapsed().as_secs_f64();
-    let mut ws = QpWorkspace::new(problem);
+    let mut ws = QpWorkspace::new();
     let mut history = Vec::new();
     if !ev.valid {
         // The given start leaves the road's frame (on a curve tighter than the vehicle can
@@ -154,7 +160,7 @@ pub fn solve_from(
         }
         let trial_rows = if use_trial_rows { Some(&trial) } else { None };
         let (qp_status, model_value) = ws.solve(
-            problem, &evaluator, &ev, trial_rows, delta, mu, settings, backend,
+            problem, &evaluator, &ev, trial_rows, delta, mu, settings, backend, None,
         );
         qp_iterations += ws.last_qp_iterations() as u64;
         if matches!(qp_status, QpStatus::Infeasible | QpStatus::Failed) {
@@ -226,7 +232,7 @@ pub fn solve_from(
             for idx in ws.corridor_points() {
                 evaluator.refine(&mut trial, idx);
             }
-            let st = ws.solve_soc(&ev, &trial, backend);
+            let st = ws.solve_soc(&ev, &trial, backend, None);
             if matches!(st, QpStatus::Solved | QpStatus::AlmostSolved) {
                 let mut soc_kappas = std::mem::take(&mut soc.kappas);
                 ws.trial_kappas(problem, &kappas, &mut soc_kappas);
