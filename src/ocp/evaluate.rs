@@ -92,6 +92,19 @@ pub struct Evaluator<'a> {
     skip_distance: Option<f64>,
     /// Largest |curvature| of the reference line.
     kappa_max: f64,
+    /// The long sides of the bodies.
+    sides: Vec<SideRange>,
+}
+
+/// A long side of a body: consecutive body points from its rear corner to its front corner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SideRange {
+    /// Index of the rear corner among the body points.
+    pub start: usize,
+    /// Number of points along the side.
+    pub len: usize,
+    /// True for a left side (it faces the upper corridor bound), false for a right one.
+    pub left: bool,
 }
 
 /// Body points within `radius` of a centre point fixed to the same body: the signed lateral
@@ -112,7 +125,9 @@ impl<'a> Evaluator<'a> {
     pub fn new(problem: &'a Problem) -> Evaluator<'a> {
         let points = problem.body_points();
         let (groups, group_of) = point_groups(problem, &points);
+        let sides = side_ranges(&points);
         Evaluator {
+            sides,
             problem,
             corridor: Corridor::new(problem),
             points,
@@ -206,6 +221,11 @@ impl<'a> Evaluator<'a> {
     /// Points that enter j5: those on the long sides (corners included).
     pub fn is_side_point(&self, p: usize) -> bool {
         self.points[p].b != 0.0
+    }
+
+    /// The long sides of the bodies, as ranges of body points.
+    pub fn sides(&self) -> &[SideRange] {
+        &self.sides
     }
 
     /// Evaluates `kappas` into `ev` (rollout, offsets, objective, violation); with
@@ -326,6 +346,31 @@ impl<'a> Evaluator<'a> {
             }
         }
     }
+}
+
+/// Runs of consecutive points on the same body and the same long side.
+fn side_ranges(points: &[BodyPoint]) -> Vec<SideRange> {
+    let mut out: Vec<SideRange> = Vec::new();
+    for (p, pt) in points.iter().enumerate() {
+        if pt.b == 0.0 {
+            continue;
+        }
+        match out.last_mut() {
+            Some(r)
+                if r.start + r.len == p
+                    && points[r.start].body == pt.body
+                    && points[r.start].b == pt.b =>
+            {
+                r.len += 1
+            }
+            _ => out.push(SideRange {
+                start: p,
+                len: 1,
+                left: pt.b > 0.0,
+            }),
+        }
+    }
+    out
 }
 
 /// Splits each body's points into groups along the body of at most [`GROUP_LENGTH`], each with

@@ -6,7 +6,7 @@ mod corridor;
 mod evaluate;
 
 pub use corridor::{Bounds, Corridor, ObstacleInfo, Side};
-pub use evaluate::{Evaluation, Evaluator, PointRecord};
+pub use evaluate::{Evaluation, Evaluator, PointRecord, SideRange};
 
 use crate::body::{outline_points, BodyPoint};
 use crate::error::{Error, Result};

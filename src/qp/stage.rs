@@ -38,6 +38,10 @@ pub struct Rows {
     pub h: Vec<f64>,
     /// Whether the row is elastic: relaxed by its own slack at the price `penalty` per unit.
     pub elastic: Vec<bool>,
+    /// An identifier of what the row constrains, increasing within each stage: a backend may
+    /// start a QP from the solution of the last one it solved by matching rows with equal
+    /// keys (successive SQP subproblems share most of their rows).
+    pub key: Vec<u64>,
 }
 
 impl Rows {
@@ -101,6 +105,12 @@ pub struct StageQp {
     pub rows: Rows,
     /// Price of one unit of elastic slack.
     pub penalty: f64,
+    /// The scale of the objective the caller measures the solution's accuracy against (the
+    /// SQP's merit): the duality gap is small enough once it is below the tolerance times the
+    /// largest of 1, this scale and the QP's own objective. A QP near the SQP's solution has
+    /// an objective near zero, and a gap relative to that alone would ask for far more
+    /// accuracy than the step needs.
+    pub objective_scale: f64,
 }
 
 impl StageQp {
@@ -131,12 +141,14 @@ impl StageQp {
         }
         self.qt = 0.0;
         self.penalty = 0.0;
+        self.objective_scale = 1.0;
         self.rows.stage_ptr.clear();
         self.rows.stage_ptr.push(0);
         self.rows.g.clear();
         self.rows.ct.clear();
         self.rows.h.clear();
         self.rows.elastic.clear();
+        self.rows.key.clear();
     }
 
     /// Number of inputs (`n - 1`).
@@ -144,14 +156,15 @@ impl StageQp {
         self.n.saturating_sub(1)
     }
 
-    /// Appends a row to the current stage (the first stage not yet closed with
-    /// [`StageQp::close_stage`]).
+    /// Appends a row with the identifier `key` (see [`Rows::key`]) to the current stage (the
+    /// first stage not yet closed with [`StageQp::close_stage`]).
     #[inline]
-    pub fn push_row(&mut self, g: &[f64], ct: f64, h: f64, elastic: bool) {
+    pub fn push_row(&mut self, g: &[f64], ct: f64, h: f64, elastic: bool, key: u64) {
         self.rows.g.extend_from_slice(g);
         self.rows.ct.push(ct);
         self.rows.h.push(h);
         self.rows.elastic.push(elastic);
+        self.rows.key.push(key);
     }
 
     /// Closes the rows of the current stage: rows pushed from now on belong to the next
@@ -202,8 +215,15 @@ impl StageQp {
             || r.g.len() != nr * nz
             || r.ct.len() != nr
             || r.elastic.len() != nr
+            || r.key.len() != nr
         {
             return Err("the rows do not match the stages");
+        }
+        for i in 0..n {
+            let keys = &r.key[r.stage_ptr[i]..r.stage_ptr[i + 1]];
+            if keys.windows(2).any(|w| w[0] >= w[1]) {
+                return Err("row keys that do not increase within a stage");
+            }
         }
         if !self.epigraph && r.ct.iter().any(|&c| c != 0.0) {
             return Err("a row uses the epigraph variable of a QP without one");
@@ -216,6 +236,7 @@ impl StageQp {
         if finite.iter().any(|v| v.iter().any(|x| !x.is_finite()))
             || !self.qt.is_finite()
             || !(self.penalty.is_finite() && self.penalty >= 0.0)
+            || !self.objective_scale.is_finite()
         {
             return Err("a non-finite coefficient");
         }

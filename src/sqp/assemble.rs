@@ -27,12 +27,22 @@ pub(crate) struct QpWorkspace {
     /// Per point record: bit 0 set when its upper corridor row was in the last QP, bit 1 for
     /// the lower one.
     included: Vec<u8>,
+    /// Scratch of the row selection: the wanted rows of one stage's points, and the
+    /// constraint values along one side.
+    want: Vec<u8>,
+    side_values: Vec<f64>,
     last_iterations: u32,
     /// Seconds spent inside the QP backend.
     pub(crate) qp_time: f64,
     /// Seconds spent assembling QPs.
     pub(crate) assemble_time: f64,
 }
+
+/// Row keys below this belong to epigraph rows.
+const EPIGRAPH_KEYS: u64 = 1 << 40;
+
+/// A body point this close to its corridor bound always gets a row, m.
+const NEAR: f64 = 0.1;
 
 /// Tiny curvature on the curvature steps: it keeps the Newton systems of the nearly linear
 /// L-infinity subproblems well posed without changing their solutions measurably.
@@ -45,6 +55,8 @@ impl QpWorkspace {
             sol: StageSolution::default(),
             corridor: Vec::new(),
             included: Vec::new(),
+            want: Vec::new(),
+            side_values: Vec::new(),
             last_iterations: 0,
             qp_time: 0.0,
             assemble_time: 0.0,
@@ -161,6 +173,7 @@ impl QpWorkspace {
         let nz = crate::model::NZ;
         self.qp.reset(n, nz, problem.objective.is_epigraph());
         self.qp.penalty = mu;
+        self.qp.objective_scale = 1.0 + ev.cost() + mu * ev.violation_sum;
         self.dynamics(ev);
         self.input_limits(problem, ev, delta);
         self.curvature_smoothness(ev);
@@ -280,12 +293,12 @@ impl QpWorkspace {
                     {
                         let mut g = [0.0; crate::model::NZ];
                         g[0] = 1.0;
-                        self.push_epigraph(&g, ey);
+                        self.push_epigraph(&g, ey, 0);
                     }
                     let te = ev.trailer_e[i];
                     if te.abs() >= level || trial.is_some_and(|tr| tr.trailer_e[i].abs() >= level)
                     {
-                        self.push_epigraph(&ev.trailer_grad[i], te);
+                        self.push_epigraph(&ev.trailer_grad[i], te, 1);
                     }
                 }
                 Objective::MaxSideDeviation => {
@@ -297,38 +310,111 @@ impl QpWorkspace {
                         let near = rec.e.abs() >= level
                             || trial.is_some_and(|tr| tr.points[st * np + p].e.abs() >= level);
                         if near {
-                            self.push_epigraph(&rec.grad, rec.e);
+                            self.push_epigraph(&rec.grad, rec.e, p as u64);
                         }
                     }
                 }
                 _ => {}
             }
+            self.select_rows(evaluator, ev, trial, st, act);
             for p in 0..np {
                 let idx = st * np + p;
-                let rec = &ev.points[idx];
-                let tr = trial.map(|t| &t.points[idx]);
-                let up_near = rec.upper - rec.e < act || tr.is_some_and(|t| t.e > t.upper);
-                let lo_near = rec.e - rec.lower < act || tr.is_some_and(|t| t.e < t.lower);
-                self.included[idx] = u8::from(up_near) | (u8::from(lo_near) << 1);
-                if up_near {
-                    self.push_corridor(rec, idx, st, true);
+                let want = self.want[p];
+                self.included[idx] = want;
+                if want & 1 != 0 {
+                    self.push_corridor(&ev.points[idx], idx, st, true);
                 }
-                if lo_near {
-                    self.push_corridor(rec, idx, st, false);
+                if want & 2 != 0 {
+                    self.push_corridor(&ev.points[idx], idx, st, false);
                 }
             }
             self.qp.close_stage();
         }
     }
 
-    /// `|value + g . dz| <= t` as two rows.
-    fn push_epigraph(&mut self, g: &[f64; crate::model::NZ], value: f64) {
+    /// Which corridor rows stage `st` gets, into `self.want` (bit 0: the upper bound, bit 1:
+    /// the lower one, per body point).
+    ///
+    /// Every bound a trial step violated gets its row. Beyond those, a long side is checked
+    /// against the bound it faces (the left side against the upper bound, the right side
+    /// against the lower one; the other side is a body width farther away), and only at the
+    /// points that can hold its maximum: along a straight side the constraint value is a
+    /// smooth function of the position, linear on straight roads and curved by the road's
+    /// curvature, so its maximum over the side lies at a corner or at an interior local
+    /// maximum. The points next to such a maximum get rows too (a step moves the maximum
+    /// along the side), and so does every point already within [`NEAR`] of its bound. A
+    /// point this leaves out that a step pushes across its bound makes the trial step fail
+    /// and the SQP retries with that row, so the converged plan is the same; the QPs have a
+    /// third of the rows on roads where the whole vehicle is near the edges.
+    fn select_rows(
+        &mut self,
+        evaluator: &Evaluator<'_>,
+        ev: &Evaluation,
+        trial: Option<&Evaluation>,
+        st: usize,
+        act: f64,
+    ) {
+        let np = evaluator.n_points();
+        self.want.clear();
+        self.want.resize(np, 0);
+        if let Some(tr) = trial {
+            for p in 0..np {
+                let t = &tr.points[st * np + p];
+                self.want[p] = u8::from(t.e > t.upper) | (u8::from(t.e < t.lower) << 1);
+            }
+        }
+        for side in evaluator.sides() {
+            let (bit, len) = (if side.left { 1 } else { 2 }, side.len);
+            let value = |k: usize| {
+                let r = &ev.points[st * np + side.start + k];
+                if side.left {
+                    r.e - r.upper
+                } else {
+                    r.lower - r.e
+                }
+            };
+            self.side_values.clear();
+            self.side_values.extend((0..len).map(value));
+            let c = &self.side_values;
+            let peak = |k: usize| k > 0 && k + 1 < len && c[k] > c[k - 1] && c[k] >= c[k + 1];
+            // Where the bound itself bends (an obstacle's flank, a width ramp) the maximum can
+            // jump between points: every point there keeps its row.
+            let bent = |k: usize| {
+                let r = &ev.points[st * np + side.start + k];
+                if side.left {
+                    r.grad_upper != r.grad
+                } else {
+                    r.grad_lower.iter().zip(&r.grad).any(|(l, g)| *l != -g)
+                }
+            };
+            for k in 0..len {
+                if c[k] <= -act {
+                    continue;
+                }
+                let keep = k == 0
+                    || k + 1 == len
+                    || c[k] > -NEAR
+                    || peak(k)
+                    || peak(k - 1)
+                    || (k + 1 < len && peak(k + 1))
+                    || bent(k);
+                if keep {
+                    self.want[side.start + k] |= bit;
+                }
+            }
+        }
+    }
+
+    /// `|value + g . dz| <= t` as two rows; `what` tells the quantity apart from the others
+    /// of its stage.
+    fn push_epigraph(&mut self, g: &[f64; crate::model::NZ], value: f64, what: u64) {
         let mut neg = *g;
         for v in neg.iter_mut() {
             *v = -*v;
         }
-        self.qp.push_row(g, -1.0, -value, false);
-        self.qp.push_row(&neg, -1.0, value, false);
+        // Epigraph rows come first in a stage: keys below every corridor row's.
+        self.qp.push_row(g, -1.0, -value, false, 2 * what);
+        self.qp.push_row(&neg, -1.0, value, false, 2 * what + 1);
     }
 
     fn push_corridor(&mut self, rec: &PointRecord, record: usize, stage: usize, upper: bool) {
@@ -343,7 +429,9 @@ impl QpWorkspace {
             stage,
             upper,
         });
-        self.qp.push_row(g, 0.0, rhs, true);
+        // Keys above every epigraph row's (at most 2 per body point and axle).
+        let key = EPIGRAPH_KEYS + 2 * record as u64 + u64::from(!upper);
+        self.qp.push_row(g, 0.0, rhs, true, key);
     }
 
     /// Second-order correction: shifts the right-hand side of every corridor row by the

@@ -1,30 +1,32 @@
 //! The default QP backend: a Mehrotra predictor-corrector primal-dual interior-point method
 //! on the [`StageQp`] itself, whose Newton systems a Riccati recursion over the stages solves
-//! in O(n) ([`recursion`]).
+//! in O(n).
 //!
 //! Everything is kept in stage form: residuals, barrier weights and steps are computed stage
-//! by stage from the QP's own blocks, with no sparse matrix anywhere. The elastic slacks are
-//! eliminated row by row (each couples with one row only); the bounds on the inputs and on
-//! their rates enter their stage's Hessian directly.
+//! by stage from the QP's own blocks, in a few fused passes per iteration ([`kernel`]), with
+//! no sparse matrix anywhere. The kernel is compiled for each state dimension (2 to 6, a
+//! chain of 1 to 5 units) with and without the epigraph variable, so its small dense blocks
+//! are fixed-size arrays.
 //!
 //! The start exploits what the SQP guarantees: the step zero satisfies every hard row. The
 //! primal start is that step (the epigraph variable just above the current maximum), each
 //! elastic row starts on the central path of its own one-dimensional problem, and every other
-//! multiplier at the same barrier parameter. Starting at the SQP's own iterate instead of a
-//! generic point keeps the iterates at the problem's scale, which is what lets the method
-//! handle the nearly linear programs that thousands of violated elastic rows make.
+//! multiplier at the same barrier parameter, set by the penalty when there are elastic rows.
+//! Starting at the SQP's own iterate instead of a generic point keeps the iterates at the
+//! problem's scale, which is what lets the method handle the nearly linear programs that
+//! thousands of violated elastic rows make. A QP of the same size as the last one solved
+//! starts instead from that solution's multipliers, row by row where the row keys match.
 //!
 //! Near the solution the barrier weights of active bounds reach 1e15 and more, and the
 //! multiplier steps recovered through them carry the round-off of the primal step multiplied
 //! by that weight; one step of iterative refinement on the stationarity equations removes the
-//! resulting floor under the dual residual.
+//! resulting floor under the dual residual, and the centring target never asks for
+//! complementarity below what the tolerance needs.
 
-mod newton;
-mod recursion;
+mod kernel;
 
 use super::{QpBackend, QpStatus, StageQp, StageSolution};
-use newton::{Iterate, Newton, Residual};
-use recursion::{Dims, Fault, MAX_NW};
+use kernel::{Fault, Kernel, Progress};
 use std::time::Instant;
 
 /// Settings of the interior-point method.
@@ -37,6 +39,11 @@ pub struct IpmSettings {
     /// The tolerance that still counts as [`QpStatus::AlmostSolved`] when the iteration limit
     /// or a stalled step stops the method.
     pub reduced_tolerance: f64,
+    /// Start a QP of the same size as the last one solved from that solution (a warm start
+    /// that does not converge within [`IpmSettings::warm_max_iter`] is retried cold).
+    pub warm_start: bool,
+    /// Iteration limit of a warm start.
+    pub warm_max_iter: u32,
 }
 
 impl Default for IpmSettings {
@@ -45,6 +52,8 @@ impl Default for IpmSettings {
             max_iter: 100,
             tolerance: 1e-9,
             reduced_tolerance: 1e-6,
+            warm_start: true,
+            warm_max_iter: 30,
         }
     }
 }
@@ -58,6 +67,10 @@ pub struct IpmStats {
     pub unsolved: u64,
     /// Interior-point iterations over all solves.
     pub iterations: u64,
+    /// Solves that started warm, and of those the ones retried cold.
+    pub warm_starts: u64,
+    /// Warm starts retried cold.
+    pub warm_retries: u64,
 }
 
 /// The stage-wise interior-point backend. Its workspace is sized on the first solve and
@@ -68,7 +81,7 @@ pub struct RiccatiBackend {
     pub settings: IpmSettings,
     /// Counters.
     pub stats: IpmStats,
-    ws: Workspace,
+    kernels: Kernels,
     failure: Option<Fault>,
 }
 
@@ -78,9 +91,6 @@ impl RiccatiBackend {
         self.failure
     }
 }
-
-/// Fraction of the distance to the boundary a step may cover.
-const STEP_FRACTION: f64 = 0.995;
 
 /// Newton steps are refined once the scaled dual residual is below this.
 const REFINE_FROM: f64 = 1e-5;
@@ -94,18 +104,59 @@ const TARGET_FLOOR: f64 = 0.1;
 /// has lost its accuracy; the method stops with the best iterate.
 const DETERIORATION: f64 = 1e3;
 
-/// The iterate, its residuals and the Newton solver of one solve.
-#[derive(Debug, Default)]
-struct Workspace {
-    it: Iterate,
-    res: Residual,
-    newton: Newton,
-    /// The iterate after a full Newton step, whose stationarity residual is the error of the
-    /// step (for refinement).
-    trial: Iterate,
-    trial_res: Residual,
-    /// The iterate with the smallest worst measure so far.
-    best: Iterate,
+/// The best iterate is kept only once it is this close to the tolerance (copying it costs a
+/// pass over the workspace).
+const KEEP_BELOW: f64 = 1e-3;
+
+/// A warm start whose primal residual exceeds this (the QP moved away from the remembered
+/// one: a rejected or a large step) is not tried: the cold start is cheaper.
+const WARM_PRIMAL: f64 = 1e-3;
+
+/// A warm start that has not reduced its worst measure by [`WARM_PROGRESS`] within this many
+/// iterations is abandoned for the cold start.
+const WARM_PATIENCE: u32 = 6;
+
+/// See [`WARM_PATIENCE`].
+const WARM_PROGRESS: f64 = 1e-2;
+
+macro_rules! kernels {
+    ($($field:ident: $nz:literal, $epi:literal => $nx:literal, $nw:literal;)*) => {
+        /// One lazily created kernel per state dimension and epigraph variant.
+        #[derive(Debug, Default)]
+        struct Kernels {
+            $($field: Option<Box<Kernel<$nz, $nx, $nw>>>,)*
+        }
+
+        impl RiccatiBackend {
+            fn dispatch(
+                &mut self,
+                qp: &StageQp,
+                out: &mut StageSolution,
+                deadline: Option<Instant>,
+            ) -> Result<QpStatus, Fault> {
+                match (qp.nz, qp.epigraph) {
+                    $(($nz, $epi) => {
+                        let k = self.kernels.$field.get_or_insert_with(Default::default);
+                        solve_with(k, &self.settings, &mut self.stats, qp, out, deadline)
+                    })*
+                    _ => Err("a state dimension the backend is not built for"),
+                }
+            }
+        }
+    };
+}
+
+kernels! {
+    k2: 2, false => 3, 4;
+    k2e: 2, true => 4, 5;
+    k3: 3, false => 4, 5;
+    k3e: 3, true => 5, 6;
+    k4: 4, false => 5, 6;
+    k4e: 4, true => 6, 7;
+    k5: 5, false => 6, 7;
+    k5e: 5, true => 7, 8;
+    k6: 6, false => 7, 8;
+    k6e: 6, true => 8, 9;
 }
 
 impl QpBackend for RiccatiBackend {
@@ -119,7 +170,7 @@ impl QpBackend for RiccatiBackend {
         out.reset_for(qp);
         let status = match qp.check() {
             Err(e) => Err(e),
-            Ok(()) => self.run(qp, out, deadline),
+            Ok(()) => self.dispatch(qp, out, deadline),
         };
         self.stats.solves += 1;
         let status = status.unwrap_or_else(|fault| {
@@ -138,66 +189,132 @@ impl QpBackend for RiccatiBackend {
     }
 }
 
-impl RiccatiBackend {
-    fn run(
-        &mut self,
-        qp: &StageQp,
-        out: &mut StageSolution,
-        deadline: Option<Instant>,
-    ) -> Result<QpStatus, Fault> {
-        let d = Dims::of(qp);
-        if d.nw > MAX_NW {
-            return Err("a state dimension above the recursion's limit");
-        }
-        let ws = &mut self.ws;
-        ws.it.resize(d, qp.rows.len());
-        ws.res.resize(d, qp.rows.len());
-        ws.trial.resize(d, qp.rows.len());
-        ws.trial_res.resize(d, qp.rows.len());
-        ws.newton.resize(d, qp.rows.len());
-        ws.best.resize(d, qp.rows.len());
-        ws.it.start(qp);
-        let set = &self.settings;
-        let mut iterations = 0;
-        let mut best = f64::INFINITY;
-        let status = loop {
-            let m = ws.res.compute(qp, &ws.it);
-            if std::env::var("TRACE").is_ok() { let mx = |v: &[f64]| v.iter().enumerate().fold((0usize, 0.0f64), |a, (i, b)| if b.abs() > a.1 { (i, b.abs()) } else { a }); eprintln!("  ipm {iterations:3} pri {:.2e} dual {:.2e} gap {:.2e} | dz {:?} u {:?} t {:.1e} sig {:?}", m.primal, m.dual, m.gap, mx(&ws.res.rd_dz), mx(&ws.res.rd_u), ws.res.rd_t, mx(&ws.res.rd_sig)); }
-            if !m.worst().is_finite() {
-                return Err("non-finite iterates");
-            }
-            if m.worst() <= set.tolerance {
-                break QpStatus::Solved;
-            }
-            if m.worst() < best {
-                best = m.worst();
-                ws.best.clone_from(&ws.it);
-            } else if m.worst() > DETERIORATION * best {
-                ws.it.clone_from(&ws.best);
-                break reduced_status(best, set);
-            }
-            if deadline.is_some_and(|t| Instant::now() >= t) {
-                break QpStatus::TimeLimit;
-            }
-            if iterations >= set.max_iter {
-                break reduced_status(best, set);
-            }
-            iterations += 1;
-            let floor = TARGET_FLOOR * set.tolerance * m.gap_scale;
-            if !ws.iterate(qp, m.dual <= REFINE_FROM, floor)? {
-                break reduced_status(best, set);
-            }
+/// Solves `qp` with the kernel of its dimension: warm when possible, cold when not or when
+/// the warm start does not converge.
+fn solve_with<const NZ: usize, const NX: usize, const NW: usize>(
+    k: &mut Kernel<NZ, NX, NW>,
+    set: &IpmSettings,
+    stats: &mut IpmStats,
+    qp: &StageQp,
+    out: &mut StageSolution,
+    deadline: Option<Instant>,
+) -> Result<QpStatus, Fault> {
+    let warm = set.warm_start && k.can_warm_start(qp);
+    k.prepare(qp);
+    let mut iterations = 0;
+    let mut result = if warm {
+        stats.warm_starts += 1;
+        k.warm_start(qp);
+        let r = if k.residuals(qp).primal > WARM_PRIMAL {
+            Err("warm start too far")
+        } else {
+            attempt(k, set, qp, deadline, Attempt::Warm(set.warm_max_iter), &mut iterations)
         };
-        if status != QpStatus::Solved && best.is_finite() {
-            ws.it.clone_from(&ws.best);
+        if std::env::var("SUMMARY").is_ok() { eprintln!("   warm: {:?} after {iterations}", r.as_ref().map(|x| x.0)); }
+        match r {
+            Ok((QpStatus::Solved, _)) | Ok((QpStatus::TimeLimit, _)) => r,
+            _ => {
+                stats.warm_retries += 1;
+                Err("warm start did not converge")
+            }
         }
-        ws.it.write(qp, out);
-        out.iterations = iterations;
-        Ok(status)
+    } else {
+        Err("cold")
+    };
+    if result.is_err() {
+        k.cold_start(qp);
+        let before = iterations;
+        result = attempt(k, set, qp, deadline, Attempt::Cold(set.max_iter), &mut iterations);
+        if std::env::var("SUMMARY").is_ok() { eprintln!("   cold: {:?} after {}", result.as_ref().map(|x| x.0), iterations - before); }
     }
+    let (status, objective) = match result {
+        Ok(r) => r,
+        Err(e) => {
+            k.forget();
+            out.iterations = iterations;
+            return Err(e);
+        }
+    };
+    if status == QpStatus::Solved {
+        k.remember(qp, objective);
+    } else {
+        k.forget();
+    }
+    k.write(qp, out);
+    out.iterations = iterations;
+    Ok(status)
 }
 
-/// The status of a solve that stopped early with the best iterate's worst measure `best`.
+/// A cold or warm run with its iteration limit.
+#[derive(Debug, Clone, Copy)]
+enum Attempt {
+    Cold(u32),
+    Warm(u32),
+}
+
+/// Iterates from the kernel's start; returns the status and the QP objective of the iterate
+/// left in the kernel. `iterations` counts on. A warm run that stalls returns an error.
+fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
+    k: &mut Kernel<NZ, NX, NW>,
+    set: &IpmSettings,
+    qp: &StageQp,
+    deadline: Option<Instant>,
+    kind: Attempt,
+    iterations: &mut u32,
+) -> Result<(QpStatus, f64), Fault> {
+    let (max_iter, warm) = match kind {
+        Attempt::Cold(m) => (m, false),
+        Attempt::Warm(m) => (m, true),
+    };
+    let mut first = f64::NAN;
+    let mut best = f64::INFINITY;
+    let mut best_objective = 0.0;
+    let mut kept = false;
+    let mut local = 0;
+    let status = loop {
+        let m = k.residuals(qp);
+        if std::env::var("TRACE").is_ok() { eprintln!("  ipm {local:3} pri {:.2e} dual {:.2e} gap {:.2e} obj {:.6e}", m.primal, m.dual, m.gap, m.objective); }
+        if !m.worst().is_finite() {
+            return Err("non-finite iterates");
+        }
+        if m.worst() <= set.tolerance {
+            return Ok((QpStatus::Solved, m.objective));
+        }
+        if local == 0 {
+            first = m.worst();
+        } else if warm && local == WARM_PATIENCE && m.worst() > WARM_PROGRESS * first {
+            return Err("warm start without progress");
+        }
+        if m.worst() < best {
+            best = m.worst();
+            best_objective = m.objective;
+            if best <= KEEP_BELOW {
+                k.keep_best();
+                kept = true;
+            }
+        } else if kept && m.worst() > DETERIORATION * best {
+            break reduced_status(best, set);
+        }
+        if deadline.is_some_and(|t| Instant::now() >= t) {
+            break QpStatus::TimeLimit;
+        }
+        if local >= max_iter {
+            break reduced_status(best, set);
+        }
+        local += 1;
+        *iterations += 1;
+        let floor = TARGET_FLOOR * set.tolerance * m.gap_scale;
+        if let Progress::Stalled = k.iterate(qp, m.dual <= REFINE_FROM, floor)? {
+            break reduced_status(best, set);
+        }
+    };
+    if kept {
+        k.restore_best();
+    }
+    Ok((status, best_objective))
+}
+
+/// The status of a solve that stopped early, its best iterate's worst measure `best`.
 fn reduced_status(best: f64, set: &IpmSettings) -> QpStatus {
     if best <= set.tolerance {
         QpStatus::Solved
@@ -205,177 +322,5 @@ fn reduced_status(best: f64, set: &IpmSettings) -> QpStatus {
         QpStatus::AlmostSolved
     } else {
         QpStatus::Failed
-    }
-}
-
-impl Workspace {
-    /// One predictor-corrector iteration with complementarity products aimed no lower than
-    /// `floor` on average; false when no progress is possible.
-    fn iterate(&mut self, qp: &StageQp, refine: bool, floor: f64) -> Result<bool, Fault> {
-        let nw = &mut self.newton;
-        nw.factor(qp, &self.it)?;
-        let (gap, count) = nw.products_after(qp, &self.it, 0.0);
-        let mu = if count > 0 { gap / count as f64 } else { 0.0 };
-        // Predictor: the affine-scaling direction.
-        nw.target_affine(qp, &self.it);
-        nw.solve(qp, &self.it, &self.res)?;
-        let alpha_aff = nw.step_length(qp, &self.it);
-        let (gap_aff, _) = nw.products_after(qp, &self.it, alpha_aff);
-        let sigma = if count > 0 && mu > 0.0 {
-            (gap_aff / count as f64 / mu).clamp(0.0, 1.0).powi(3)
-        } else {
-            0.0
-        };
-        // Corrector: centring plus the second-order term of the affine step.
-        let target = (sigma * mu).max(if count > 0 { floor / count as f64 } else { 0.0 });
-        nw.target_corrector(qp, &self.it, target);
-        nw.solve(qp, &self.it, &self.res)?;
-        if std::env::var("TRACE").is_ok() {
-            self.trial.assign_step(&self.it, &nw.step, 1.0);
-            self.trial_res.compute_stationarity(qp, &self.trial);
-            let mx = |v: &[f64]| v.iter().enumerate().fold((0usize, 0.0f64), |a, (i, b)| if b.abs() > a.1 { (i, b.abs()) } else { a });
-            eprintln!("     step err: dz {:?} u {:?} t {:.1e} sig {:?}", mx(&self.trial_res.rd_dz), mx(&self.trial_res.rd_u), self.trial_res.rd_t, mx(&self.trial_res.rd_sig));
-        }
-        if refine {
-            self.trial.assign_step(&self.it, &nw.step, 1.0);
-            self.trial_res.compute_stationarity(qp, &self.trial);
-            nw.refine(qp, &self.it, &self.trial_res)?;
-        }
-        let alpha = (STEP_FRACTION * nw.step_length(qp, &self.it)).min(1.0);
-        if std::env::var("TRACE").is_ok() {
-            let st = &nw.step; let it = &self.it;
-            let mut worst = (f64::INFINITY, "", 0usize);
-            let mut chk = |v: &[f64], dv: &[f64], name: &'static str| { for (k, (&a, &d)) in v.iter().zip(dv).enumerate() { if d < 0.0 && -a / d < worst.0 { worst = (-a / d, name, k); } } };
-            chk(&it.bs, &st.bs, "bs"); chk(&it.bz, &st.bz, "bz"); chk(&it.rs, &st.rs, "rs"); chk(&it.rz, &st.rz, "rz"); chk(&it.sig, &st.sig, "sig"); chk(&it.ez, &st.ez, "ez");
-            let k = worst.2;
-            let vals = match worst.1 { "rs" | "rz" | "sig" | "ez" => format!("rs {:.3e} rz {:.3e} sig {:.3e} ez {:.3e} | d {:.3e} {:.3e} {:.3e} {:.3e} h {:.3e} el {}", it.rs[k], it.rz[k], it.sig[k], it.ez[k], st.rs[k], st.rz[k], st.sig[k], st.ez[k], qp.rows.h[k], qp.rows.elastic[k]), _ => format!("bs {:.3e} bz {:.3e} | d {:.3e} {:.3e}", it.bs[k], it.bz[k], st.bs[k], st.bz[k]) };
-            eprintln!("     alpha_aff {alpha_aff:.3e} sigma {sigma:.3e} alpha {alpha:.3e} blocked by {} {} {}", worst.1, k, vals);
-        }
-        if !(alpha > 1e-12) {
-            return Ok(false);
-        }
-        self.it.add_step(&nw.step, alpha);
-        Ok(true)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A small pseudo-random stage QP.
-    fn random_qp(seed: u64, n: usize, nz: usize, epigraph: bool, rows: usize) -> StageQp {
-        let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        let mut rnd = move || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        };
-        let mut qp = StageQp::default();
-        qp.reset(n, nz, epigraph);
-        for v in qp.a.iter_mut() {
-            *v = rnd() * 0.5;
-        }
-        for i in 0..n - 1 {
-            for r in 0..nz {
-                qp.a[i * nz * nz + r * nz + r] += 1.0;
-            }
-        }
-        for v in qp.b.iter_mut() {
-            *v = rnd();
-        }
-        for i in 0..n {
-            let c: Vec<f64> = (0..nz).map(|_| rnd()).collect();
-            for r in 0..nz {
-                qp.qz[i * nz + r] = rnd();
-                for cc in 0..nz {
-                    qp.hzz[i * nz * nz + r * nz + cc] = 2.0 * c[r] * c[cc];
-                }
-            }
-        }
-        for i in 0..n - 1 {
-            qp.huu[i] = 2.0;
-            if i > 0 {
-                qp.hup[i] = -2.0;
-                qp.hpp[i] = 2.0;
-            }
-            qp.qu[i] = rnd();
-            qp.u_lo[i] = -0.5 - rnd().abs();
-            qp.u_hi[i] = 0.5 + rnd().abs();
-            qp.r_lo[i] = -0.3 - rnd().abs();
-            qp.r_hi[i] = 0.3 + rnd().abs();
-        }
-        qp.penalty = 10.0;
-        if epigraph {
-            qp.qt = 1.0;
-        }
-        for _ in 0..n {
-            for _ in 0..rows {
-                let g: Vec<f64> = (0..nz).map(|_| rnd()).collect();
-                let elastic = rnd() > 0.0 || !epigraph;
-                let ct = if elastic { 0.0 } else { -1.0 };
-                qp.push_row(&g, ct, rnd() + if elastic { 0.0 } else { 1.0 }, elastic);
-            }
-            qp.close_stage();
-        }
-        qp
-    }
-
-    /// The Newton step satisfies the linearised stationarity equations to round-off, for
-    /// iterates whose barrier weights span many orders of magnitude.
-    #[test]
-    fn newton_steps_solve_their_system() {
-        for seed in 0..40u64 {
-            let epi = seed % 2 == 0;
-            let qp = random_qp(seed, 7, 3, epi, 2);
-            qp.check().unwrap();
-            let d = Dims::of(&qp);
-            let nr = qp.rows.len();
-            let mut ws = Workspace::default();
-            ws.it.resize(d, nr);
-            ws.res.resize(d, nr);
-            ws.trial.resize(d, nr);
-            ws.trial_res.resize(d, nr);
-            ws.newton.resize(d, nr);
-            ws.it.start(&qp);
-            // Spread the pairs over many orders of magnitude.
-            let mut k = 0u32;
-            let mut spread = |v: &mut Vec<f64>| {
-                for x in v.iter_mut() {
-                    k += 1;
-                    *x *= 10f64.powi((k * 7 % 13) as i32 - 6);
-                }
-            };
-            spread(&mut ws.it.bs);
-            spread(&mut ws.it.rz);
-            spread(&mut ws.it.sig);
-            let m = ws.res.compute(&qp, &ws.it);
-            assert!(m.worst().is_finite());
-            ws.newton.factor(&qp, &ws.it).unwrap();
-            ws.newton.target_affine(&qp, &ws.it);
-            ws.newton.solve(&qp, &ws.it, &ws.res).unwrap();
-            let scale = ws
-                .res
-                .rd_u
-                .iter()
-                .chain(&ws.res.rd_dz)
-                .fold(1.0f64, |a, b| a.max(b.abs()));
-            let step_error = |ws: &mut Workspace| {
-                ws.trial.assign_step(&ws.it, &ws.newton.step, 1.0);
-                ws.trial_res.compute_stationarity(&qp, &ws.trial);
-                let r = &ws.trial_res;
-                r.rd_u
-                    .iter()
-                    .chain(&r.rd_dz)
-                    .chain(&r.rd_sig)
-                    .fold(r.rd_t.abs(), |a, b| a.max(b.abs()))
-                    / scale
-            };
-            let err = step_error(&mut ws);
-            assert!(err <= 1e-6, "seed {seed}: step error {err:e}");
-            // One refinement step removes what round-off in the large barrier weights left.
-            ws.newton.refine(&qp, &ws.it, &ws.trial_res).unwrap();
-            let refined = step_error(&mut ws);
-            assert!(refined <= 1e-12, "seed {seed}: refined step error {refined:e}");
-        }
     }
 }

@@ -1,0 +1,1235 @@
+//! The interior-point iteration for one state dimension, in fused stage passes.
+//!
+//! `NZ` is the state dimension, `NX` the augmented state `(dz, u_prev[, t])` and `NW = NX + 1`
+//! the stage vector `[u, x]`. One iteration makes a residual pass, a backward pass that forms
+//! the stage Hessians, factors them and solves for the predictor's right-hand side, a forward
+//! pass that rolls the step out and recovers every slack and multiplier step (accumulating
+//! the step length and the complementarity sums on the way), and the same backward (vector
+//! only) and forward passes for the corrector.
+//!
+//! Newton step (for every inequality `G v + s = h` with multiplier `z`):
+//! `ds = -ri - G dv`, `dz = W G dv + vv` with `W = z / s`, `vv = (z ri - rc) / s`, leaving
+//! `(H + G' W G) dv + E' dy = -(rd + G' vv)` for the Riccati recursion. An elastic row's slack
+//! `sigma` is its own bound's slack; eliminating it leaves the row with the weight
+//! `wa wb / (wa + wb)` and the gradient share `(wb vv - wa evv + wa rd_sigma) / (wa + wb)`.
+
+use crate::qp::{StageQp, StageSolution};
+
+/// Why the method cannot go on.
+pub(super) type Fault = &'static str;
+
+/// Smallest slack of a first iterate.
+const START_SLACK: f64 = 1e-4;
+
+/// Barrier parameter of a cold start, relative to the problem's cost scale.
+const START_MU: f64 = 1e-3;
+
+/// Barrier parameter of a warm start relative to the last objective, per pair.
+const WARM_GAP: f64 = 1e-4;
+
+/// Fraction of the distance to the boundary a step may cover.
+const STEP_FRACTION: f64 = 0.995;
+
+/// Which right-hand side a Newton solve uses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Rhs {
+    /// `rc = s z`: the affine-scaling direction.
+    Affine,
+    /// `rc = s z + ds_aff dz_aff - target`: Mehrotra's corrector.
+    Corrector(f64),
+    /// The stationarity error of the last step only (iterative refinement).
+    Refine,
+}
+
+/// Primal and dual variables, also used for steps.
+#[derive(Debug, Clone, Default)]
+struct Point<const NZ: usize> {
+    dz: Vec<[f64; NZ]>,
+    u: Vec<f64>,
+    t: f64,
+    y: Vec<[f64; NZ]>,
+    bs: Vec<[f64; 4]>,
+    bz: Vec<[f64; 4]>,
+    rs: Vec<f64>,
+    rz: Vec<f64>,
+    sg: Vec<f64>,
+    ez: Vec<f64>,
+}
+
+impl<const NZ: usize> Point<NZ> {
+    fn resize(&mut self, n: usize, nr: usize) {
+        fn set<T: Clone>(v: &mut Vec<T>, n: usize, x: T) {
+            v.clear();
+            v.resize(n, x);
+        }
+        set(&mut self.dz, n, [0.0; NZ]);
+        set(&mut self.u, n - 1, 0.0);
+        set(&mut self.y, n - 1, [0.0; NZ]);
+        set(&mut self.bs, n - 1, [0.0; 4]);
+        set(&mut self.bz, n - 1, [0.0; 4]);
+        for v in [&mut self.rs, &mut self.rz, &mut self.sg, &mut self.ez] {
+            set(v, nr, 0.0);
+        }
+        self.t = 0.0;
+    }
+
+    /// `self += alpha d`.
+    fn add(&mut self, d: &Point<NZ>, alpha: f64) {
+        fn axpy<const K: usize>(x: &mut [[f64; K]], d: &[[f64; K]], a: f64) {
+            for (x, d) in x.iter_mut().zip(d) {
+                for k in 0..K {
+                    x[k] += a * d[k];
+                }
+            }
+        }
+        fn axpy1(x: &mut [f64], d: &[f64], a: f64) {
+            for (x, d) in x.iter_mut().zip(d) {
+                *x += a * d;
+            }
+        }
+        axpy(&mut self.dz, &d.dz, alpha);
+        axpy1(&mut self.u, &d.u, alpha);
+        axpy(&mut self.y, &d.y, alpha);
+        axpy(&mut self.bs, &d.bs, alpha);
+        axpy(&mut self.bz, &d.bz, alpha);
+        axpy1(&mut self.rs, &d.rs, alpha);
+        axpy1(&mut self.rz, &d.rz, alpha);
+        axpy1(&mut self.sg, &d.sg, alpha);
+        axpy1(&mut self.ez, &d.ez, alpha);
+        self.t += alpha * d.t;
+    }
+}
+
+/// Residuals: stationarity per variable, dynamics, inequalities.
+#[derive(Debug, Clone, Default)]
+struct Residual<const NZ: usize> {
+    rd_dz: Vec<[f64; NZ]>,
+    rd_u: Vec<f64>,
+    rd_t: f64,
+    rd_sg: Vec<f64>,
+    re: Vec<[f64; NZ]>,
+    bri: Vec<[f64; 4]>,
+    rri: Vec<f64>,
+}
+
+impl<const NZ: usize> Residual<NZ> {
+    fn resize(&mut self, n: usize, nr: usize) {
+        fn set<T: Clone>(v: &mut Vec<T>, n: usize, x: T) {
+            v.clear();
+            v.resize(n, x);
+        }
+        set(&mut self.rd_dz, n, [0.0; NZ]);
+        set(&mut self.rd_u, n - 1, 0.0);
+        set(&mut self.re, n - 1, [0.0; NZ]);
+        set(&mut self.bri, n - 1, [0.0; 4]);
+        set(&mut self.rd_sg, nr, 0.0);
+        set(&mut self.rri, nr, 0.0);
+        self.rd_t = 0.0;
+    }
+}
+
+/// Convergence measures of an iterate.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Measures {
+    pub primal: f64,
+    pub dual: f64,
+    pub gap: f64,
+    /// `max(1, |objective|, objective_scale)`, the scale of the gap.
+    pub gap_scale: f64,
+    pub objective: f64,
+}
+
+impl Measures {
+    pub fn worst(&self) -> f64 {
+        self.primal.max(self.dual).max(self.gap)
+    }
+}
+
+/// The last solved QP's rows and multipliers, for warm starts.
+#[derive(Debug, Clone, Default)]
+struct Memory<const NZ: usize> {
+    valid: bool,
+    n: usize,
+    stage_ptr: Vec<usize>,
+    key: Vec<u64>,
+    rs: Vec<f64>,
+    rz: Vec<f64>,
+    sg: Vec<f64>,
+    ez: Vec<f64>,
+    bs: Vec<[f64; 4]>,
+    bz: Vec<[f64; 4]>,
+    y: Vec<[f64; NZ]>,
+    t: f64,
+    objective: f64,
+}
+
+/// Workspace and iteration of one state dimension.
+#[derive(Debug, Default)]
+pub(super) struct Kernel<const NZ: usize, const NX: usize, const NW: usize> {
+    n: usize,
+    epi: bool,
+    // Riccati factors: value-function factors (lower), gains, input pivots; the vector pass's
+    // value gradients and feedforwards.
+    l: Vec<[[f64; NX]; NX]>,
+    kg: Vec<[f64; NX]>,
+    quu: Vec<f64>,
+    pv: Vec<[f64; NX]>,
+    kff: Vec<f64>,
+    // Barrier weights and the `vv` terms of the current right-hand side.
+    bw: Vec<[f64; 4]>,
+    bvv: Vec<[f64; 4]>,
+    wa: Vec<f64>,
+    wb: Vec<f64>,
+    weff: Vec<f64>,
+    rvv: Vec<f64>,
+    evv: Vec<f64>,
+    it: Point<NZ>,
+    step: Point<NZ>,
+    aff: Point<NZ>,
+    corr: Point<NZ>,
+    trial: Point<NZ>,
+    best: Point<NZ>,
+    res: Residual<NZ>,
+    err: Residual<NZ>,
+    memory: Memory<NZ>,
+}
+
+/// Step length and complementarity sums of one forward pass.
+#[derive(Debug, Clone, Copy)]
+struct Roll {
+    alpha: f64,
+    /// `sum s z`, `sum (s dz + z ds)`, `sum ds dz`, and the number of pairs.
+    s0: f64,
+    s1: f64,
+    s2: f64,
+    count: usize,
+}
+
+impl Roll {
+    fn mean_after(&self, a: f64) -> f64 {
+        if self.count == 0 {
+            0.0
+        } else {
+            (self.s0 + a * self.s1 + a * a * self.s2) / self.count as f64
+        }
+    }
+
+    #[inline]
+    fn pair(&mut self, s: f64, z: f64, ds: f64, dz: f64) {
+        if ds < 0.0 && s + self.alpha * ds < 0.0 {
+            self.alpha = -s / ds;
+        }
+        if dz < 0.0 && z + self.alpha * dz < 0.0 {
+            self.alpha = -z / dz;
+        }
+        self.s0 += s * z;
+        self.s1 += s * dz + z * ds;
+        self.s2 += ds * dz;
+        self.count += 1;
+    }
+}
+
+/// A pair with its product raised to at least `mu` by moving the smaller factor.
+#[inline]
+fn raise(s: f64, z: f64, mu: f64) -> (f64, f64) {
+    let (s, z) = (s.max(0.0), z.max(0.0));
+    if s * z >= mu {
+        (s, z)
+    } else if s <= 0.0 && z <= 0.0 {
+        (mu.sqrt(), mu.sqrt())
+    } else if s < z {
+        (mu / z, z)
+    } else {
+        (s, mu / s)
+    }
+}
+
+/// `(L L' v)` for a lower factor `L`.
+#[inline]
+fn p_mul<const NX: usize>(l: &[[f64; NX]; NX], v: &[f64; NX]) -> [f64; NX] {
+    let mut t = [0.0; NX];
+    for r in 0..NX {
+        let mut acc = 0.0;
+        for m in r..NX {
+            acc += l[m][r] * v[m];
+        }
+        t[r] = acc;
+    }
+    let mut out = [0.0; NX];
+    for r in 0..NX {
+        let mut acc = 0.0;
+        for m in 0..=r {
+            acc += l[r][m] * t[m];
+        }
+        out[r] = acc;
+    }
+    out
+}
+
+/// In-place lower Cholesky factor of a positive semidefinite matrix (lower triangle read). A
+/// pivot that round-off drove to zero or below marks a direction without curvature, whose
+/// column is left zero.
+#[inline]
+fn psd_cholesky<const D: usize>(m: &mut [[f64; D]; D]) {
+    for j in 0..D {
+        let mut dj = m[j][j];
+        for k in 0..j {
+            dj -= m[j][k] * m[j][k];
+        }
+        if !(dj > 1e-300) {
+            for row in m.iter_mut().skip(j) {
+                row[j] = 0.0;
+            }
+            continue;
+        }
+        let r = dj.sqrt();
+        let inv = 1.0 / r;
+        m[j][j] = r;
+        for i in j + 1..D {
+            let mut v = m[i][j];
+            for k in 0..j {
+                v -= m[i][k] * m[j][k];
+            }
+            m[i][j] = v * inv;
+        }
+    }
+}
+
+/// The QP's blocks as fixed-size rows.
+struct Blocks<'a, const NZ: usize> {
+    a: &'a [[f64; NZ]],
+    b: &'a [[f64; NZ]],
+    hzz: &'a [[f64; NZ]],
+    qz: &'a [[f64; NZ]],
+    hzu: &'a [[f64; NZ]],
+    g: &'a [[f64; NZ]],
+}
+
+impl<'a, const NZ: usize> Blocks<'a, NZ> {
+    fn of(qp: &'a StageQp) -> Blocks<'a, NZ> {
+        Blocks {
+            a: qp.a.as_chunks::<NZ>().0,
+            b: qp.b.as_chunks::<NZ>().0,
+            hzz: qp.hzz.as_chunks::<NZ>().0,
+            qz: qp.qz.as_chunks::<NZ>().0,
+            hzu: qp.hzu.as_chunks::<NZ>().0,
+            g: qp.rows.g.as_chunks::<NZ>().0,
+        }
+    }
+
+    #[inline]
+    fn a(&self, i: usize) -> &'a [[f64; NZ]] {
+        &self.a[i * NZ..(i + 1) * NZ]
+    }
+
+    #[inline]
+    fn hzz(&self, i: usize) -> &'a [[f64; NZ]] {
+        &self.hzz[i * NZ..(i + 1) * NZ]
+    }
+}
+
+/// What the driver needs to know of one iteration.
+pub(super) enum Progress {
+    /// A step of this length was taken.
+    Step,
+    /// No step is possible.
+    Stalled,
+}
+
+impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
+    const IP: usize = 1 + NZ;
+    const IT: usize = 2 + NZ;
+
+    /// Sizes the buffers for `qp` (whose dimensions match the kernel's).
+    pub fn prepare(&mut self, qp: &StageQp) {
+        let (n, nr) = (qp.n, qp.rows.len());
+        self.n = n;
+        self.epi = qp.epigraph;
+        debug_assert_eq!(NX, NZ + 1 + usize::from(qp.epigraph));
+        fn set<T: Clone>(v: &mut Vec<T>, n: usize, x: T) {
+            v.clear();
+            v.resize(n, x);
+        }
+        set(&mut self.l, n, [[0.0; NX]; NX]);
+        set(&mut self.kg, n, [0.0; NX]);
+        set(&mut self.quu, n, 0.0);
+        set(&mut self.pv, n, [0.0; NX]);
+        set(&mut self.kff, n, 0.0);
+        set(&mut self.bw, n - 1, [0.0; 4]);
+        set(&mut self.bvv, n - 1, [0.0; 4]);
+        for v in [
+            &mut self.wa,
+            &mut self.wb,
+            &mut self.weff,
+            &mut self.rvv,
+            &mut self.evv,
+        ] {
+            set(v, nr, 0.0);
+        }
+        for p in [
+            &mut self.it,
+            &mut self.step,
+            &mut self.aff,
+            &mut self.corr,
+            &mut self.trial,
+            &mut self.best,
+        ] {
+            p.resize(n, nr);
+        }
+        self.res.resize(n, nr);
+        self.err.resize(n, nr);
+    }
+
+    /// Whether the last solved QP can start this one.
+    pub fn can_warm_start(&self, qp: &StageQp) -> bool {
+        self.memory.valid && self.memory.n == qp.n
+    }
+
+    /// Forgets the last solution.
+    pub fn forget(&mut self) {
+        self.memory.valid = false;
+    }
+
+    /// Remembers the current iterate as the solution of `qp`.
+    pub fn remember(&mut self, qp: &StageQp, objective: f64) {
+        let m = &mut self.memory;
+        m.valid = true;
+        m.n = qp.n;
+        m.stage_ptr.clone_from(&qp.rows.stage_ptr);
+        m.key.clone_from(&qp.rows.key);
+        m.rs.clone_from(&self.it.rs);
+        m.rz.clone_from(&self.it.rz);
+        m.sg.clone_from(&self.it.sg);
+        m.ez.clone_from(&self.it.ez);
+        m.bs.clone_from(&self.it.bs);
+        m.bz.clone_from(&self.it.bz);
+        m.y.clone_from(&self.it.y);
+        m.t = self.it.t;
+        m.objective = objective;
+    }
+
+    /// The epigraph variable's start: just above the largest value its hard rows bound.
+    fn start_t(&self, qp: &StageQp) -> f64 {
+        if !self.epi {
+            return 0.0;
+        }
+        let rows = &qp.rows;
+        let t0 = (0..rows.len())
+            .filter(|&j| rows.ct[j] < 0.0 && !rows.elastic[j])
+            .map(|j| rows.h[j] / rows.ct[j])
+            .fold(f64::NEG_INFINITY, f64::max);
+        if t0.is_finite() {
+            t0 + 1e-3 * (1.0 + t0.abs())
+        } else {
+            0.0
+        }
+    }
+
+    /// A row at the central point of its own one-dimensional problem for barrier parameter
+    /// `mu`, the step zero leaving it `free` room.
+    fn central_row(&mut self, qp: &StageQp, j: usize, free: f64, mu: f64) {
+        let it = &mut self.it;
+        if qp.rows.elastic[j] {
+            // min P sigma s.t. sigma >= 0, sigma >= -free: s z = sigma ez = mu, z + ez = P,
+            // s - sigma = free, solved in closed form.
+            // The smaller of z and ez is computed from the root formula without cancellation.
+            let p = qp.penalty;
+            let fp = free * p;
+            let small = 2.0 * mu * p / (fp.abs() + 2.0 * mu + (fp * fp + 4.0 * mu * mu).sqrt());
+            let (z, ez) = if free >= 0.0 {
+                (small, p - small)
+            } else {
+                (p - small, small)
+            };
+            it.rz[j] = z;
+            it.ez[j] = ez;
+            it.rs[j] = mu / z;
+            it.sg[j] = mu / ez;
+        } else {
+            it.rs[j] = free.max(START_SLACK);
+            it.rz[j] = mu / it.rs[j];
+            it.sg[j] = 0.0;
+            it.ez[j] = 0.0;
+        }
+    }
+
+    /// The cold start: the step zero, every pair at one barrier parameter.
+    pub fn cold_start(&mut self, qp: &StageQp) {
+        let rows = &qp.rows;
+        let mut scale: f64 = qp.qt.abs().max(1.0);
+        for v in [&qp.qz, &qp.qu] {
+            scale = v.iter().fold(scale, |a, b| a.max(b.abs()));
+        }
+        // Elastic rows make the penalty the problem's dual scale: a violated row's multiplier
+        // is the penalty itself, and the barrier must hold against those forces for the first
+        // steps to stay near the start.
+        if rows.elastic.iter().any(|&e| e) {
+            scale = scale.max(qp.penalty / START_MU);
+        }
+        let mu = START_MU * scale;
+        self.zero_primal(qp);
+        for j in 0..rows.len() {
+            let free = rows.h[j] - rows.ct[j] * self.it.t;
+            self.central_row(qp, j, free, mu);
+        }
+        for i in 0..self.n - 1 {
+            let room = [qp.u_hi[i], -qp.u_lo[i], qp.r_hi[i], -qp.r_lo[i]];
+            for k in 0..4 {
+                let s = room[k].max(START_SLACK);
+                self.it.bs[i][k] = s;
+                self.it.bz[i][k] = mu / s;
+            }
+        }
+        self.it.y.fill([0.0; NZ]);
+        self.balance_epigraph(qp);
+    }
+
+    fn zero_primal(&mut self, qp: &StageQp) {
+        self.it.dz.fill([0.0; NZ]);
+        self.it.u.fill(0.0);
+        self.it.t = self.start_t(qp);
+    }
+
+    /// The epigraph rows' multipliers scaled to sum to the price of the epigraph variable.
+    fn balance_epigraph(&mut self, qp: &StageQp) {
+        if !self.epi || qp.qt <= 0.0 {
+            return;
+        }
+        let rows = &qp.rows;
+        let hard = |j: usize| rows.ct[j] != 0.0 && !rows.elastic[j];
+        let sum: f64 = (0..rows.len())
+            .filter(|&j| hard(j))
+            .map(|j| -rows.ct[j] * self.it.rz[j])
+            .sum();
+        if sum > 0.0 {
+            let f = qp.qt / sum;
+            for j in 0..rows.len() {
+                if hard(j) {
+                    self.it.rz[j] *= f;
+                }
+            }
+        }
+    }
+
+    /// A warm start from the remembered solution: the step zero again, and the slacks and
+    /// multipliers of the last solution, row by row where the keys match (new rows start at
+    /// their central point), each complementarity product raised to a small fraction of the
+    /// last objective's scale by moving the smaller factor (a point on the boundary would
+    /// stall the method). The slacks are the last solution's, not the new rows' room at the
+    /// step zero: where the last step was taken the two agree to second order, and where they
+    /// do not (a rejected step, a changed trust region) the remembered pair stays centred and
+    /// the primal residual is left to the first Newton step.
+    pub fn warm_start(&mut self, qp: &StageQp) {
+        let rows = &qp.rows;
+        let nr = rows.len();
+        let count = (4 * (self.n - 1) + nr).max(1);
+        let mu = WARM_GAP * self.memory.objective.abs().max(1.0) / count as f64;
+        self.zero_primal(qp);
+        let m = std::mem::take(&mut self.memory);
+        for i in 0..self.n {
+            let (a0, a1) = (m.stage_ptr[i], m.stage_ptr[i + 1]);
+            let mut old = a0;
+            for j in rows.of_stage(i) {
+                while old < a1 && m.key[old] < rows.key[j] {
+                    old += 1;
+                }
+                let free = rows.h[j] - rows.ct[j] * self.it.t;
+                if old < a1 && m.key[old] == rows.key[j] {
+                    let it = &mut self.it;
+                    let (s, z) = raise(m.rs[old], m.rz[old], mu);
+                    it.rs[j] = s;
+                    it.rz[j] = z;
+                    if rows.elastic[j] {
+                        let (sg, ez) = raise(m.sg[old], m.ez[old], mu);
+                        it.sg[j] = sg;
+                        it.ez[j] = ez;
+                    } else {
+                        it.sg[j] = 0.0;
+                        it.ez[j] = 0.0;
+                    }
+                } else {
+                    self.central_row(qp, j, free, mu);
+                }
+            }
+        }
+        for i in 0..self.n - 1 {
+            for k in 0..4 {
+                let (s, z) = raise(m.bs[i][k], m.bz[i][k], mu);
+                self.it.bs[i][k] = s;
+                self.it.bz[i][k] = z;
+            }
+        }
+        self.it.y.clone_from(&m.y);
+        if self.epi {
+            // The remembered maximum, whose rows' slacks the remembered ones are.
+            self.it.t = m.t;
+        }
+        self.memory = m;
+    }
+
+    /// Residuals of the current iterate into `self.res`, and its measures.
+    pub fn residuals(&mut self, qp: &StageQp) -> Measures {
+        let bl = Blocks::<NZ>::of(qp);
+        let m = compute_residuals(qp, &bl, &self.it, &mut self.res, true);
+        if std::env::var("TRACE").is_ok() {
+            let mx = |v: &[f64]| v.iter().enumerate().fold((0usize, 0.0f64), |a, (i, b)| if b.abs() > a.1 { (i, b.abs()) } else { a });
+            let bri: Vec<f64> = self.res.bri.iter().flatten().copied().collect();
+            let re: Vec<f64> = self.res.re.iter().flatten().copied().collect();
+            let rdz: Vec<f64> = self.res.rd_dz.iter().flatten().copied().collect();
+            eprintln!("     rri {:?} bri {:?} re {:?} | rd_dz {:?} rd_u {:?} rd_sg {:?} rd_t {:e}", mx(&self.res.rri), mx(&bri), mx(&re), mx(&rdz), mx(&self.res.rd_u), mx(&self.res.rd_sg), self.res.rd_t);
+            let j = mx(&self.res.rri).0;
+            if j < qp.rows.len() { eprintln!("     row {j}: h {:e} el {} rs {:e} sg {:e} rz {:e} ez {:e} P {:e}", qp.rows.h[j], qp.rows.elastic[j], self.it.rs[j], self.it.sg[j], self.it.rz[j], self.it.ez[j], qp.penalty); }
+        }
+        m
+    }
+
+    /// Saves the current iterate as the best one.
+    pub fn keep_best(&mut self) {
+        self.best.clone_from(&self.it);
+    }
+
+    /// Returns to the best iterate.
+    pub fn restore_best(&mut self) {
+        self.it.clone_from(&self.best);
+    }
+
+    /// Writes the current iterate into `out`.
+    pub fn write(&self, qp: &StageQp, out: &mut StageSolution) {
+        for (o, d) in out.dz.chunks_exact_mut(NZ).zip(&self.it.dz) {
+            o.copy_from_slice(d);
+        }
+        out.u.copy_from_slice(&self.it.u);
+        out.t = self.it.t;
+        for j in 0..qp.rows.len() {
+            out.sigma[j] = if qp.rows.elastic[j] { self.it.sg[j] } else { 0.0 };
+            out.row_dual[j] = self.it.rz[j];
+        }
+    }
+
+    /// One predictor-corrector iteration, the complementarity target no lower than `floor`
+    /// on average, with one refinement step when `refine`.
+    pub fn iterate(&mut self, qp: &StageQp, refine: bool, floor: f64) -> Result<Progress, Fault> {
+        let bl = Blocks::<NZ>::of(qp);
+        self.weights(qp);
+        self.backward(qp, &bl, Rhs::Affine, true)?;
+        let roll = self.forward(qp, &bl, Rhs::Affine)?;
+        let mu = roll.mean_after(0.0);
+        let a_aff = roll.alpha.min(1.0);
+        let sigma = if mu > 0.0 {
+            (roll.mean_after(a_aff) / mu).clamp(0.0, 1.0).powi(3)
+        } else {
+            0.0
+        };
+        let target = (sigma * mu).max(floor / roll.count.max(1) as f64);
+        std::mem::swap(&mut self.aff, &mut self.step);
+        self.backward(qp, &bl, Rhs::Corrector(target), false)?;
+        let mut roll = self.forward(qp, &bl, Rhs::Corrector(target))?;
+        if refine {
+            self.trial.clone_from(&self.it);
+            self.trial.add(&self.step, 1.0);
+            compute_residuals(qp, &bl, &self.trial, &mut self.err, false);
+            self.backward(qp, &bl, Rhs::Refine, false)?;
+            std::mem::swap(&mut self.step, &mut self.corr);
+            self.forward(qp, &bl, Rhs::Refine)?;
+            std::mem::swap(&mut self.step, &mut self.corr);
+            self.step.add(&self.corr, 1.0);
+            roll.alpha = self.step_length(qp);
+        }
+        let alpha = (STEP_FRACTION * roll.alpha).min(1.0);
+        if std::env::var("TRACE").is_ok() {
+            let (it, st) = (&self.it, &self.step);
+            let mut worst = (f64::INFINITY, "", 0usize);
+            let mut chk = |v: &[f64], dv: &[f64], name: &'static str| { for (k, (&a, &d)) in v.iter().zip(dv).enumerate() { if d < 0.0 && -a / d < worst.0 { worst = (-a / d, name, k); } } };
+            let bs: Vec<f64> = it.bs.iter().flatten().copied().collect(); let dbs: Vec<f64> = st.bs.iter().flatten().copied().collect();
+            let bz: Vec<f64> = it.bz.iter().flatten().copied().collect(); let dbz: Vec<f64> = st.bz.iter().flatten().copied().collect();
+            chk(&bs, &dbs, "bs"); chk(&bz, &dbz, "bz"); chk(&it.rs, &st.rs, "rs"); chk(&it.rz, &st.rz, "rz"); chk(&it.sg, &st.sg, "sg"); chk(&it.ez, &st.ez, "ez");
+            let k = worst.2;
+            let vals = match worst.1 { "rs" | "rz" | "sg" | "ez" => format!("rs {:.3e} rz {:.3e} sg {:.3e} ez {:.3e} | d {:.3e} {:.3e} {:.3e} {:.3e} h {:.3e} el {}", it.rs[k], it.rz[k], it.sg[k], it.ez[k], st.rs[k], st.rz[k], st.sg[k], st.ez[k], qp.rows.h[k], qp.rows.elastic[k]), _ => format!("bs {:.3e} bz {:.3e} | d {:.3e} {:.3e}", bs[k], bz[k], dbs[k], dbz[k]) };
+            eprintln!("     a_aff {a_aff:.2e} sigma {sigma:.2e} alpha {alpha:.2e} by {} {} {}", worst.1, k, vals);
+        }
+        if !(alpha > 1e-12) {
+            return Ok(Progress::Stalled);
+        }
+        self.it.add(&self.step, alpha);
+        Ok(Progress::Step)
+    }
+
+    /// Largest step along `self.step` that keeps every pair positive.
+    fn step_length(&self, qp: &StageQp) -> f64 {
+        let mut r = Roll {
+            alpha: f64::INFINITY,
+            s0: 0.0,
+            s1: 0.0,
+            s2: 0.0,
+            count: 0,
+        };
+        let (it, st) = (&self.it, &self.step);
+        for i in 0..self.n - 1 {
+            for k in 0..4 {
+                r.pair(it.bs[i][k], it.bz[i][k], st.bs[i][k], st.bz[i][k]);
+            }
+        }
+        for j in 0..qp.rows.len() {
+            r.pair(it.rs[j], it.rz[j], st.rs[j], st.rz[j]);
+            if qp.rows.elastic[j] {
+                r.pair(it.sg[j], it.ez[j], st.sg[j], st.ez[j]);
+            }
+        }
+        r.alpha
+    }
+
+    /// The barrier weights of the current iterate.
+    fn weights(&mut self, qp: &StageQp) {
+        let it = &self.it;
+        for i in 0..self.n - 1 {
+            for k in 0..4 {
+                self.bw[i][k] = it.bz[i][k] / it.bs[i][k];
+            }
+        }
+        for j in 0..qp.rows.len() {
+            let wa = it.rz[j] / it.rs[j];
+            self.wa[j] = wa;
+            if qp.rows.elastic[j] {
+                let wb = it.ez[j] / it.sg[j];
+                self.wb[j] = wb;
+                self.weff[j] = wa * wb / (wa + wb);
+            } else {
+                self.wb[j] = 0.0;
+                self.weff[j] = wa;
+            }
+        }
+    }
+
+    /// The `vv` terms of stage `i`'s pairs for the right-hand side `rhs`, and the stage
+    /// gradient `[u, dz, u_prev, t]` they give.
+    #[inline]
+    fn stage_gradient(&mut self, qp: &StageQp, bl: &Blocks<'_, NZ>, i: usize, rhs: Rhs) -> [f64; NW] {
+        let (it, a) = (&self.it, &self.aff);
+        let rows = &qp.rows;
+        let res = if rhs == Rhs::Refine { &self.err } else { &self.res };
+        let mut g = [0.0; NW];
+        g[1..1 + NZ].copy_from_slice(&res.rd_dz[i]);
+        if i == 0 && self.epi {
+            g[Self::IT] = res.rd_t;
+        }
+        for j in rows.of_stage(i) {
+            let (s, z) = (it.rs[j], it.rz[j]);
+            let (ri, rc) = match rhs {
+                Rhs::Affine => (self.res.rri[j], s * z),
+                Rhs::Corrector(tau) => (self.res.rri[j], s * z + a.rs[j] * a.rz[j] - tau),
+                Rhs::Refine => (0.0, 0.0),
+            };
+            let vv = (z * ri - rc) / s;
+            self.rvv[j] = vv;
+            let share = if rows.elastic[j] {
+                let (sg, ez) = (it.sg[j], it.ez[j]);
+                let rce = match rhs {
+                    Rhs::Affine => sg * ez,
+                    Rhs::Corrector(tau) => sg * ez + a.sg[j] * a.ez[j] - tau,
+                    Rhs::Refine => 0.0,
+                };
+                let evv = -rce / sg;
+                self.evv[j] = evv;
+                let (wa, wb) = (self.wa[j], self.wb[j]);
+                (wb * vv - wa * evv + wa * res.rd_sg[j]) / (wa + wb)
+            } else {
+                vv
+            };
+            let gj = &bl.g[j];
+            for c in 0..NZ {
+                g[1 + c] += gj[c] * share;
+            }
+            if self.epi {
+                g[Self::IT] += rows.ct[j] * share;
+            }
+        }
+        if i + 1 < self.n {
+            let (s, z) = (&it.bs[i], &it.bz[i]);
+            let mut vv = [0.0; 4];
+            for k in 0..4 {
+                let (ri, rc) = match rhs {
+                    Rhs::Affine => (self.res.bri[i][k], s[k] * z[k]),
+                    Rhs::Corrector(tau) => (
+                        self.res.bri[i][k],
+                        s[k] * z[k] + a.bs[i][k] * a.bz[i][k] - tau,
+                    ),
+                    Rhs::Refine => (0.0, 0.0),
+                };
+                vv[k] = (z[k] * ri - rc) / s[k];
+            }
+            self.bvv[i] = vv;
+            g[0] = res.rd_u[i] + vv[0] - vv[1] + vv[2] - vv[3];
+            g[Self::IP] = -(vv[2] - vv[3]);
+        }
+        g
+    }
+
+    /// Stage `i`'s own Hessian `[u, dz, u_prev, t]` (lower triangle).
+    #[inline]
+    fn stage_hessian(&self, qp: &StageQp, bl: &Blocks<'_, NZ>, i: usize) -> [[f64; NW]; NW] {
+        let mut q = [[0.0; NW]; NW];
+        let h = bl.hzz(i);
+        for r in 0..NZ {
+            for c in 0..=r {
+                q[1 + r][1 + c] = h[r][c];
+            }
+        }
+        let rows = &qp.rows;
+        for j in rows.of_stage(i) {
+            let w = self.weff[j];
+            let g = &bl.g[j];
+            for r in 0..NZ {
+                let wg = w * g[r];
+                for c in 0..=r {
+                    q[1 + r][1 + c] += wg * g[c];
+                }
+            }
+            if self.epi && rows.ct[j] != 0.0 {
+                let wc = w * rows.ct[j];
+                for c in 0..NZ {
+                    q[Self::IT][1 + c] += wc * g[c];
+                }
+                q[Self::IT][Self::IT] += wc * rows.ct[j];
+            }
+        }
+        if i + 1 < self.n {
+            let b = &self.bw[i];
+            let rate = b[2] + b[3];
+            q[0][0] = qp.huu[i] + b[0] + b[1] + rate;
+            let hzu = &bl.hzu[i];
+            for c in 0..NZ {
+                q[1 + c][0] = hzu[c];
+            }
+            q[Self::IP][0] = qp.hup[i] - rate;
+            q[Self::IP][Self::IP] = qp.hpp[i] + rate;
+        }
+        q
+    }
+
+    /// The backward pass: stage gradients for `rhs` and, with `factor`, the stage Hessians
+    /// and their factorisation; the value-function gradients and feedforwards always.
+    fn backward(
+        &mut self,
+        qp: &StageQp,
+        bl: &Blocks<'_, NZ>,
+        rhs: Rhs,
+        factor: bool,
+    ) -> Result<(), Fault> {
+        let n = self.n;
+        let last = n - 1;
+        let g = self.stage_gradient(qp, bl, last, rhs);
+        if factor {
+            let q = self.stage_hessian(qp, bl, last);
+            let mut qx = [[0.0; NX]; NX];
+            for r in 0..NX {
+                for c in 0..=r {
+                    qx[r][c] = q[r + 1][c + 1];
+                }
+            }
+            psd_cholesky(&mut qx);
+            for r in 0..NX {
+                for c in r + 1..NX {
+                    qx[r][c] = 0.0;
+                }
+            }
+            self.l[last] = qx;
+        }
+        self.pv[last].copy_from_slice(&g[1..]);
+        for i in (0..last).rev() {
+            let g = self.stage_gradient(qp, bl, i, rhs);
+            let a = bl.a(i);
+            let b = &bl.b[i];
+            if factor {
+                self.factor_stage(qp, bl, i, a, b)?;
+            }
+            // tmp = P_{i+1} (c, 0, 0) + p_{i+1} with c the dynamics offset.
+            let mut cbar = [0.0; NX];
+            if rhs != Rhs::Refine {
+                cbar[..NZ].copy_from_slice(&self.res.re[i]);
+            }
+            let mut tmp = p_mul(&self.l[i + 1], &cbar);
+            for r in 0..NX {
+                tmp[r] += self.pv[i + 1][r];
+            }
+            let mut qu = g[0] + tmp[NZ];
+            for r in 0..NZ {
+                qu += b[r] * tmp[r];
+            }
+            self.kff[i] = -qu / self.quu[i];
+            let kg = &self.kg[i];
+            let mut p = [0.0; NX];
+            for col in 0..NZ {
+                let mut acc = g[1 + col];
+                for r in 0..NZ {
+                    acc += a[r][col] * tmp[r];
+                }
+                p[col] = acc + kg[col] * qu;
+            }
+            p[NZ] = g[Self::IP] + kg[NZ] * qu;
+            if self.epi {
+                p[NZ + 1] = g[Self::IT] + tmp[NZ + 1] + kg[NZ + 1] * qu;
+            }
+            self.pv[i] = p;
+        }
+        Ok(())
+    }
+
+    /// Forms stage `i`'s matrix `Q = H_i + [B A]' P_{i+1} [B A]` and factors it.
+    #[inline]
+    fn factor_stage(
+        &mut self,
+        qp: &StageQp,
+        bl: &Blocks<'_, NZ>,
+        i: usize,
+        a: &[[f64; NZ]],
+        b: &[f64; NZ],
+    ) -> Result<(), Fault> {
+        let mut q = self.stage_hessian(qp, bl, i);
+        let ln = &self.l[i + 1];
+        // M = L' [B A] (NX x NW, [u, x] order), M'M = [B A]' P [B A]. The previous-input
+        // column is zero: no dynamics row reads it.
+        let mut m = [[0.0; NW]; NX];
+        for r in 0..NX {
+            let mut mu = 0.0;
+            for mm in r..NZ {
+                mu += ln[mm][r] * b[mm];
+            }
+            if r <= NZ {
+                mu += ln[NZ][r];
+            }
+            m[r][0] = mu;
+            for c in 0..NZ {
+                let mut acc = 0.0;
+                for mm in r..NZ {
+                    acc += ln[mm][r] * a[mm][c];
+                }
+                m[r][1 + c] = acc;
+            }
+            if self.epi {
+                m[r][Self::IT] = ln[NZ + 1][r];
+            }
+        }
+        for r in 0..NW {
+            for c in 0..=r {
+                let mut acc = q[r][c];
+                for row in &m {
+                    acc += row[r] * row[c];
+                }
+                q[r][c] = acc;
+            }
+        }
+        if !q.iter().flatten().all(|v| v.is_finite()) {
+            return Err("a non-finite Riccati factor");
+        }
+        let floor = 1e-14 * (1.0 + q[0][0].abs());
+        q[0][0] = q[0][0].max(floor);
+        psd_cholesky(&mut q);
+        let luu = q[0][0];
+        if !(luu > 0.0) {
+            return Err("an input without curvature");
+        }
+        self.quu[i] = luu * luu;
+        let mut kg = [0.0; NX];
+        let mut l = [[0.0; NX]; NX];
+        for r in 0..NX {
+            kg[r] = -q[r + 1][0] / luu;
+            for c in 0..=r {
+                l[r][c] = q[r + 1][c + 1];
+            }
+        }
+        self.kg[i] = kg;
+        self.l[i] = l;
+        Ok(())
+    }
+
+    /// The forward pass: the step for the gradients of the last backward pass, every pair's
+    /// slack and multiplier step, the step length and the complementarity sums; the
+    /// dynamics multipliers' step except for the predictor, which does not need it.
+    fn forward(&mut self, qp: &StageQp, bl: &Blocks<'_, NZ>, rhs: Rhs) -> Result<Roll, Fault> {
+        let n = self.n;
+        let rows = &qp.rows;
+        let mut x = [0.0; NX];
+        if self.epi {
+            let l0 = &self.l[0];
+            let it = NZ + 1;
+            let ptt: f64 = (0..=it).map(|m| l0[it][m] * l0[it][m]).sum();
+            if !(ptt > 0.0 && ptt.is_finite()) {
+                return Err("the epigraph variable has no curvature");
+            }
+            x[it] = -self.pv[0][it] / ptt;
+        }
+        let dt = x.get(NZ + 1).copied().filter(|_| self.epi).unwrap_or(0.0);
+        let mut roll = Roll {
+            alpha: f64::INFINITY,
+            s0: 0.0,
+            s1: 0.0,
+            s2: 0.0,
+            count: 0,
+        };
+        let (it, res) = (&self.it, &self.res);
+        let refine = rhs == Rhs::Refine;
+        let st = &mut self.step;
+        st.t = dt;
+        let mut du_prev = 0.0;
+        for i in 0..n {
+            let mut dz = [0.0; NZ];
+            dz.copy_from_slice(&x[..NZ]);
+            st.dz[i] = dz;
+            if i + 1 < n {
+                let kg = &self.kg[i];
+                let mut u = self.kff[i];
+                for r in 0..NX {
+                    u += kg[r] * x[r];
+                }
+                st.u[i] = u;
+                let a = bl.a(i);
+                let b = &bl.b[i];
+                let mut xn = [0.0; NX];
+                for r in 0..NZ {
+                    let mut acc = b[r] * u;
+                    if !refine {
+                        acc += res.re[i][r];
+                    }
+                    for c in 0..NZ {
+                        acc += a[r][c] * x[c];
+                    }
+                    xn[r] = acc;
+                }
+                xn[NZ] = u;
+                if self.epi {
+                    xn[NZ + 1] = x[NZ + 1];
+                }
+                if rhs != Rhs::Affine {
+                    let lam = p_mul(&self.l[i + 1], &xn);
+                    for r in 0..NZ {
+                        st.y[i][r] = lam[r] + self.pv[i + 1][r];
+                    }
+                }
+                // Bounds of input i.
+                let gdv = [u, -u, u - du_prev, -(u - du_prev)];
+                for k in 0..4 {
+                    let ri = if refine { 0.0 } else { res.bri[i][k] };
+                    let ds = -ri - gdv[k];
+                    let dzk = self.bw[i][k] * gdv[k] + self.bvv[i][k];
+                    st.bs[i][k] = ds;
+                    st.bz[i][k] = dzk;
+                    roll.pair(it.bs[i][k], it.bz[i][k], ds, dzk);
+                }
+                du_prev = u;
+                x = xn;
+            }
+            for j in rows.of_stage(i) {
+                let gj = &bl.g[j];
+                let mut a = rows.ct[j] * dt;
+                for c in 0..NZ {
+                    a += gj[c] * dz[c];
+                }
+                let ri = if refine { 0.0 } else { res.rri[j] };
+                let wa = self.wa[j];
+                if rows.elastic[j] {
+                    let wb = self.wb[j];
+                    let rdsg = if refine {
+                        self.err.rd_sg[j]
+                    } else {
+                        res.rd_sg[j]
+                    };
+                    let dsg = (wa * a + self.rvv[j] + self.evv[j] - rdsg) / (wa + wb);
+                    let ar = a - dsg;
+                    let ds = -ri - ar;
+                    let dzr = wa * ar + self.rvv[j];
+                    let dez = -wb * dsg + self.evv[j];
+                    st.sg[j] = dsg;
+                    st.rs[j] = ds;
+                    st.rz[j] = dzr;
+                    st.ez[j] = dez;
+                    roll.pair(it.rs[j], it.rz[j], ds, dzr);
+                    roll.pair(it.sg[j], it.ez[j], dsg, dez);
+                } else {
+                    let ds = -ri - a;
+                    let dzr = wa * a + self.rvv[j];
+                    st.sg[j] = 0.0;
+                    st.ez[j] = 0.0;
+                    st.rs[j] = ds;
+                    st.rz[j] = dzr;
+                    roll.pair(it.rs[j], it.rz[j], ds, dzr);
+                }
+            }
+        }
+        if !roll.alpha.is_finite() && roll.alpha != f64::INFINITY {
+            return Err("a non-finite Newton step");
+        }
+        if st.u.iter().any(|v| !v.is_finite()) {
+            return Err("a non-finite Newton step");
+        }
+        Ok(roll)
+    }
+}
+
+/// The residuals of `it` into `res`; with `primal`, also the dynamics and inequality
+/// residuals and the measures (else those residuals are left zero: the right-hand side of a
+/// refinement step).
+fn compute_residuals<const NZ: usize>(
+    qp: &StageQp,
+    bl: &Blocks<'_, NZ>,
+    it: &Point<NZ>,
+    res: &mut Residual<NZ>,
+    primal: bool,
+) -> Measures {
+    let n = qp.n;
+    let rows = &qp.rows;
+    let (mut n_res, mut n_dual, mut p_scale, mut d_scale) = (0.0_f64, 0.0_f64, 1.0_f64, 1.0_f64);
+    let mut gap = 0.0;
+    let mut obj = qp.qt * it.t;
+    res.rd_t = qp.qt;
+    for i in 0..n {
+        let dz = &it.dz[i];
+        let h = bl.hzz(i);
+        let q = &bl.qz[i];
+        let mut rd = [0.0; NZ];
+        for r in 0..NZ {
+            let mut hv = 0.0;
+            for c in 0..NZ {
+                hv += h[r][c] * dz[c];
+            }
+            obj += dz[r] * (0.5 * hv + q[r]);
+            d_scale = d_scale.max(hv.abs()).max(q[r].abs());
+            rd[r] = hv + q[r];
+        }
+        if i + 1 < n {
+            let a = bl.a(i);
+            let hzu = &bl.hzu[i];
+            let y = &it.y[i];
+            for c in 0..NZ {
+                let mut acc = hzu[c] * it.u[i];
+                for r in 0..NZ {
+                    acc += a[r][c] * y[r];
+                }
+                rd[c] += acc;
+            }
+        }
+        if i > 0 {
+            for c in 0..NZ {
+                rd[c] -= it.y[i - 1][c];
+            }
+        }
+        for j in rows.of_stage(i) {
+            let g = &bl.g[j];
+            let mut gv = rows.ct[j] * it.t - it.sg[j];
+            for c in 0..NZ {
+                gv += g[c] * dz[c];
+                rd[c] += it.rz[j] * g[c];
+            }
+            res.rd_t += it.rz[j] * rows.ct[j];
+            if rows.elastic[j] {
+                let r = qp.penalty - it.rz[j] - it.ez[j];
+                res.rd_sg[j] = r;
+                n_dual = n_dual.max(r.abs() / qp.penalty.max(1.0));
+                obj += qp.penalty * it.sg[j];
+                gap += it.sg[j] * it.ez[j];
+            } else {
+                res.rd_sg[j] = 0.0;
+            }
+            if primal {
+                let r = gv + it.rs[j] - rows.h[j];
+                res.rri[j] = r;
+                n_res = n_res.max(r.abs());
+                p_scale = p_scale.max(rows.h[j].abs()).max(it.rs[j]);
+                gap += it.rs[j] * it.rz[j];
+            }
+        }
+        if i == 0 {
+            // dz_0 is not a variable.
+            rd = [0.0; NZ];
+        }
+        for r in rd {
+            n_dual = n_dual.max(r.abs());
+        }
+        res.rd_dz[i] = rd;
+        if i + 1 < n {
+            stage_input_residuals(qp, bl, it, res, i, primal, &mut obj, &mut d_scale);
+            n_dual = n_dual.max(res.rd_u[i].abs());
+            if primal {
+                let a = bl.a(i);
+                let b = &bl.b[i];
+                let mut re = [0.0; NZ];
+                for r in 0..NZ {
+                    let mut acc = b[r] * it.u[i] - it.dz[i + 1][r];
+                    for c in 0..NZ {
+                        acc += a[r][c] * dz[c];
+                    }
+                    re[r] = acc;
+                    n_res = n_res.max(acc.abs());
+                }
+                res.re[i] = re;
+                for k in 0..4 {
+                    n_res = n_res.max(res.bri[i][k].abs());
+                    p_scale = p_scale.max(it.bs[i][k]);
+                    gap += it.bs[i][k] * it.bz[i][k];
+                }
+                for v in [qp.u_hi[i], qp.u_lo[i], qp.r_hi[i], qp.r_lo[i]] {
+                    p_scale = p_scale.max(v.abs());
+                }
+            }
+        }
+    }
+    n_dual = n_dual.max(res.rd_t.abs());
+    d_scale = d_scale.max(qp.qt.abs());
+    let gap_scale = 1.0_f64.max(obj.abs()).max(qp.objective_scale.abs());
+    Measures {
+        primal: n_res / p_scale,
+        dual: n_dual / d_scale,
+        gap: gap / gap_scale,
+        gap_scale,
+        objective: obj,
+    }
+}
+
+/// Stationarity of input `i` and, with `primal`, its bound residuals.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn stage_input_residuals<const NZ: usize>(
+    qp: &StageQp,
+    bl: &Blocks<'_, NZ>,
+    it: &Point<NZ>,
+    res: &mut Residual<NZ>,
+    i: usize,
+    primal: bool,
+    obj: &mut f64,
+    d_scale: &mut f64,
+) {
+    let m = qp.n - 1;
+    let u = it.u[i];
+    let up = if i > 0 { it.u[i - 1] } else { 0.0 };
+    let (un, hup_next, hpp_next) = if i + 1 < m {
+        (it.u[i + 1], qp.hup[i + 1], qp.hpp[i + 1])
+    } else {
+        (0.0, 0.0, 0.0)
+    };
+    let dz = &it.dz[i];
+    let hzu_v: f64 = (0..NZ).map(|c| bl.hzu[i][c] * dz[c]).sum();
+    let hv = (qp.huu[i] + hpp_next) * u + qp.hup[i] * up + hup_next * un + hzu_v;
+    *obj += u * (0.5 * qp.huu[i] * u + qp.hup[i] * up + qp.qu[i] + hzu_v)
+        + 0.5 * qp.hpp[i] * up * up;
+    let mut rd = hv + qp.qu[i];
+    let b = &bl.b[i];
+    for r in 0..NZ {
+        rd += b[r] * it.y[i][r];
+    }
+    let z = &it.bz[i];
+    rd += z[0] - z[1] + z[2] - z[3];
+    if i + 1 < m {
+        let zn = &it.bz[i + 1];
+        rd -= zn[2] - zn[3];
+    }
+    res.rd_u[i] = rd;
+    *d_scale = d_scale.max(hv.abs()).max(qp.qu[i].abs());
+    if primal {
+        let s = &it.bs[i];
+        res.bri[i] = [
+            u + s[0] - qp.u_hi[i],
+            -u + s[1] + qp.u_lo[i],
+            u - up + s[2] - qp.r_hi[i],
+            -(u - up) + s[3] + qp.r_lo[i],
+        ];
+    }
+}
