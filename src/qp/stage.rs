@@ -26,7 +26,7 @@
 pub type Malformed = &'static str;
 
 /// Constraint rows on a stage's state step: `g' dz_i + ct t - [sigma] <= h`.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Rows {
     /// Rows of stage `i` are `stage_ptr[i] .. stage_ptr[i + 1]`.
     pub stage_ptr: Vec<usize>,
@@ -63,7 +63,7 @@ impl Rows {
 
 /// One stage-wise QP (see the module documentation). Its buffers are reused: [`StageQp::reset`]
 /// keeps the capacity, so assembling QPs of the same size again does not allocate.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageQp {
     /// Number of stages `n` (>= 2).
     pub n: usize,
@@ -294,7 +294,7 @@ impl StageQp {
 }
 
 /// The primal solution of a [`StageQp`] and the multipliers the SQP reads.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StageSolution {
     /// `dz_i`, `nz` per stage (`dz_0 = 0`).
     pub dz: Vec<f64>,

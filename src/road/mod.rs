@@ -247,38 +247,138 @@ impl ReferenceLine {
     }
 
     /// Local projection: the foot point nearest to `hint` where the segment from the reference
-    /// line to `p` is normal to it. Newton on `g(s) = (p - c(s)) . t(s)`, whose derivative is
-    /// `-(1 - e kappa)`, with steps limited so that the search cannot jump to another pass of a
-    /// self-overlapping line. Returns `None` when no foot point is found within `max_travel`
-    /// of the hint or the point lies beyond the centre of curvature (`1 - e kappa <= 0`).
+    /// line to `p` is normal to it, `g(s) = (p - c(s)) . t(s) = 0`. On lines, arcs and the
+    /// tangent extensions the foot point of a piece is found in closed form (the arc's one
+    /// nearest to the hint's angle); on clothoids by Newton's method, whose derivative of `g`
+    /// is `-(1 - e kappa)`. A foot point outside its piece moves the search to the neighbouring
+    /// piece, so the search walks along the line from the hint and never jumps to another pass
+    /// of a self-overlapping line. Returns `None` when no foot point is found within
+    /// `max_travel` of the hint or the point lies beyond the centre of curvature
+    /// (`1 - e kappa <= 0`).
     pub fn project_local(&self, p: [f64; 2], hint: f64, max_travel: f64) -> Option<Projection> {
         let mut s = hint;
-        for _ in 0..60 {
-            let f = self.frame(s);
-            let (dx, dy) = (p[0] - f.x, p[1] - f.y);
-            let t = f.tangent();
-            let n = f.normal();
-            let g = dx * t[0] + dy * t[1];
-            let e = dx * n[0] + dy * n[1];
-            let d = 1.0 - e * f.kappa;
-            if g.abs() < 1e-12 {
-                return (d > 0.0).then_some(Projection { s, e, frame: f });
-            }
-            // Where 1 - e kappa is small the Newton step is unreliable: move along the tangent.
-            let mut step = if d > 0.2 { g / d } else { g };
-            step = step.clamp(-2.0, 2.0);
-            s += step;
-            if (s - hint).abs() > max_travel {
+        let mut piece = self.piece_of(s);
+        let mut came_from = None;
+        for _ in 0..64 {
+            let (lo, hi) = self.piece_range(piece);
+            let found = match piece {
+                Piece::Start => Some(line_foot(&self.start, 0.0, p)),
+                Piece::End => Some(line_foot(&self.end, self.length, p)),
+                Piece::Segment(i) => {
+                    let seg = &self.segments[i];
+                    if !seg.is_curved() {
+                        let f = seg.frame_at(0.0);
+                        Some(line_foot(&f, seg.s0, p))
+                    } else if seg.k0 == seg.k1 {
+                        arc_foot(seg, s, p)
+                    } else {
+                        clothoid_foot(seg, s, p)
+                    }
+                }
+            }?;
+            let sf = found;
+            if (sf - hint).abs() > max_travel {
                 return None;
             }
-            if step.abs() < 1e-13 {
-                let f = self.frame(s);
-                let n = f.normal();
-                let e = (p[0] - f.x) * n[0] + (p[1] - f.y) * n[1];
-                return (1.0 - e * f.kappa > 0.0).then_some(Projection { s, e, frame: f });
+            // A foot point on this piece (a hair beyond its ends counts: the pieces join with
+            // the same tangent) ends the search; else it moves to the neighbour it points at.
+            let tol = 1e-9;
+            let inside = sf >= lo - tol && sf <= hi + tol;
+            let next = if inside {
+                None
+            } else if sf < lo {
+                self.piece_before(piece)
+            } else {
+                self.piece_after(piece)
+            };
+            // Two neighbours that each put the foot point on the other's side leave it at
+            // their joint (round-off at a joint with one tangent).
+            let sf = if !inside && next.is_some() && next == came_from {
+                if sf < lo {
+                    lo
+                } else {
+                    hi
+                }
+            } else {
+                sf
+            };
+            if inside || (next.is_some() && next == came_from) {
+                let f = self.frame_on(piece, sf);
+                let (sn, cs) = f.theta.sin_cos();
+                let e = -(p[0] - f.x) * sn + (p[1] - f.y) * cs;
+                return (1.0 - e * f.kappa > 0.0).then_some(Projection { s: sf, e, frame: f });
             }
+            let next = next?;
+            s = if sf < lo { lo } else { hi };
+            came_from = Some(piece);
+            piece = next;
         }
         None
+    }
+
+    /// The piece of the line (a segment or an extension) holding `s`.
+    fn piece_of(&self, s: f64) -> Piece {
+        if s < 0.0 {
+            Piece::Start
+        } else if s > self.length {
+            Piece::End
+        } else {
+            Piece::Segment(self.segment_index(s))
+        }
+    }
+
+    fn piece_range(&self, piece: Piece) -> (f64, f64) {
+        match piece {
+            Piece::Start => (f64::NEG_INFINITY, 0.0),
+            Piece::End => (self.length, f64::INFINITY),
+            Piece::Segment(i) => {
+                let seg = &self.segments[i];
+                (seg.s0, seg.s0 + seg.length)
+            }
+        }
+    }
+
+    fn piece_before(&self, piece: Piece) -> Option<Piece> {
+        match piece {
+            Piece::Start => None,
+            Piece::Segment(0) => Some(Piece::Start),
+            Piece::Segment(i) => Some(Piece::Segment(i - 1)),
+            Piece::End => Some(Piece::Segment(self.segments.len() - 1)),
+        }
+    }
+
+    fn piece_after(&self, piece: Piece) -> Option<Piece> {
+        match piece {
+            Piece::Start => Some(Piece::Segment(0)),
+            Piece::Segment(i) if i + 1 < self.segments.len() => Some(Piece::Segment(i + 1)),
+            Piece::Segment(_) => Some(Piece::End),
+            Piece::End => None,
+        }
+    }
+
+    /// The frame at `s` on `piece` (its formula continued a hair beyond its ends).
+    fn frame_on(&self, piece: Piece, s: f64) -> Frame {
+        match piece {
+            Piece::Start | Piece::End => {
+                let (f, s_ref) = if piece == Piece::Start {
+                    (self.start, 0.0)
+                } else {
+                    (self.end, self.length)
+                };
+                let u = s - s_ref;
+                let (sn, cs) = f.theta.sin_cos();
+                Frame {
+                    x: f.x + u * cs,
+                    y: f.y + u * sn,
+                    theta: f.theta,
+                    kappa: 0.0,
+                }
+            }
+            Piece::Segment(i) => {
+                let seg = &self.segments[i];
+                seg.frame_at(s - seg.s0)
+            }
+        }
     }
 
     /// Global projection: the foot point with the smallest |e| among local projections started
@@ -365,6 +465,75 @@ impl Road {
         }
         (left, right)
     }
+}
+
+/// A piece of a reference line: one of its segments or one of the tangent extensions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Piece {
+    Start,
+    Segment(usize),
+    End,
+}
+
+/// The arc length of the foot point of `p` on the straight line through `f` (at arc length
+/// `s_ref`) along its heading.
+#[inline]
+fn line_foot(f: &Frame, s_ref: f64, p: [f64; 2]) -> f64 {
+    let (sn, cs) = f.theta.sin_cos();
+    s_ref + (p[0] - f.x) * cs + (p[1] - f.y) * sn
+}
+
+/// The arc length of the foot point of `p` on the circle of arc `seg`, the one whose heading
+/// is nearest the heading at `s`; `None` when that stationary point of the distance is the
+/// far side of the circle (the point lies beyond the centre as seen from `s`).
+#[inline]
+fn arc_foot(seg: &Segment, s: f64, p: [f64; 2]) -> Option<f64> {
+    let k = seg.k0;
+    let (sn0, cs0) = seg.theta0.sin_cos();
+    // Centre: the start point plus the normal over the curvature; p(u) - c = (sin, -cos)(theta
+    // (u)) / k.
+    let cx = seg.x0 - sn0 / k;
+    let cy = seg.y0 + cs0 / k;
+    let (vx, vy) = (k * (p[0] - cx), k * (p[1] - cy));
+    if vx == 0.0 && vy == 0.0 {
+        return None;
+    }
+    let theta_p = vx.atan2(-vy);
+    let theta_s = seg.theta(s - seg.s0);
+    let delta = wrap_angle(theta_p - theta_s);
+    if delta.abs() > 0.5 * PI {
+        return None;
+    }
+    Some(s + delta / k)
+}
+
+/// Newton's method for the foot point of `p` on a clothoid, from `s`: exact to round-off, or
+/// `None` when the point lies beyond the centre of curvature or the iteration does not settle.
+fn clothoid_foot(seg: &Segment, s: f64, p: [f64; 2]) -> Option<f64> {
+    let mut s = s;
+    for _ in 0..40 {
+        let f = seg.frame_at(s - seg.s0);
+        let (sn, cs) = f.theta.sin_cos();
+        let (dx, dy) = (p[0] - f.x, p[1] - f.y);
+        let g = dx * cs + dy * sn;
+        let e = -dx * sn + dy * cs;
+        let d = 1.0 - e * f.kappa;
+        if g.abs() < 1e-12 {
+            return (d > 0.0).then_some(s);
+        }
+        // Where 1 - e kappa is small the Newton step is unreliable: move along the tangent.
+        let step = (if d > 0.2 { g / d } else { g }).clamp(-2.0, 2.0);
+        s += step;
+        if step.abs() < 1e-13 {
+            return Some(s);
+        }
+        // Leaving the piece: the caller continues on the neighbour from its end.
+        let u = s - seg.s0;
+        if u < -1.0 || u > seg.length + 1.0 {
+            return Some(s);
+        }
+    }
+    None
 }
 
 /// Wraps an angle to (-pi, pi].

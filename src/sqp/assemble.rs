@@ -459,7 +459,7 @@ impl QpWorkspace {
             }
         }
         let status = self.solve_assembled(backend, deadline);
-        self.last_iterations += self.sol.iterations;
+        self.last_iterations = self.sol.iterations;
         status
     }
 }

@@ -24,6 +24,7 @@ use crate::qp::{QpBackend, QpStatus};
 use assemble::QpWorkspace;
 use std::time::Instant;
 
+
 /// The QP subproblem of one SQP iteration, assembled around an evaluated iterate exactly as
 /// [`solve`] assembles it: for benchmarks of the assembly alone, and for tools that inspect
 /// the subproblems or hand them to a backend of their own. Its buffers are reused, so
@@ -69,8 +70,22 @@ impl Default for Subproblem {
     }
 }
 
+/// Watches the SQP's progress: called once per iteration with its log line (progress bars,
+/// traces).
+pub type Observer<'o> = &'o mut dyn FnMut(&IterationLog);
+
 /// Solves `problem` with the given backend.
 pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend) -> Solution {
+    solve_observed(problem, settings, backend, &mut |_| {})
+}
+
+/// [`solve`], reporting every iteration to `observer`.
+pub fn solve_observed(
+    problem: &Problem,
+    settings: &Settings,
+    backend: &mut dyn QpBackend,
+    observer: Observer<'_>,
+) -> Solution {
     let t0 = Instant::now();
     if problem.objective.is_epigraph() && settings.warm_start_epigraph {
         // The L-infinity SQP converges only linearly; starting it from the balanced
@@ -79,22 +94,22 @@ pub fn solve(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend
         let mut ls = problem.clone();
         ls.objective = crate::ocp::Objective::WeightedCentering;
         ls.k = 0.5;
-        let first = solve_from(&ls, settings, backend, initial_guess(&ls), t0);
+        let first = run(&ls, settings, backend, initial_guess(&ls), t0, observer);
         if first.status == Status::Optimal {
-            let mut sol = solve_from(problem, settings, backend, first.kappas.clone(), t0);
-            sol.iterations += first.iterations;
-            sol.qp_iterations += first.qp_iterations;
-            sol.timing.evaluate_s += first.timing.evaluate_s;
-            sol.timing.qp_s += first.timing.qp_s;
-            sol.timing.assemble_s += first.timing.assemble_s;
+            let mut sol = run(problem, settings, backend, first.kappas.clone(), t0, observer);
+            sol.absorb(&first);
             return sol;
         }
+        if first.status == Status::TimeLimit {
+            return first;
+        }
     }
-    solve_from(problem, settings, backend, initial_guess(problem), t0)
+    run(problem, settings, backend, initial_guess(problem), t0, observer)
 }
 
 /// Solves `problem` from the curvature sequence `kappas` (which must satisfy the curvature
-/// and rate limits, e.g. [`initial_guess`] or a previous plan). `t0` starts the clock.
+/// and rate limits, e.g. [`initial_guess`] or a previous plan). `t0` starts the clock (and the
+/// deadline of `settings.max_time`).
 pub fn solve_from(
     problem: &Problem,
     settings: &Settings,
@@ -102,202 +117,457 @@ pub fn solve_from(
     kappas: Vec<f64>,
     t0: Instant,
 ) -> Solution {
-    let mut evaluator = Evaluator::new(problem);
-    if settings.skip_far_points {
-        evaluator = evaluator.skipping_far_points(settings.activation_distance);
-    }
-    let mut kappas = kappas;
-    let mut ev = Evaluation::default();
-    let mut trial = Evaluation::default();
-    let mut soc = Evaluation::default();
-    let mut eval_time = 0.0;
-    let te = Instant::now();
-    evaluator.evaluate(&kappas, true, &mut ev);
-    eval_time += te.elapsed().as_secs_f64();
-    let mut ws = QpWorkspace::new();
-    let mut history = Vec::new();
-    if !ev.valid {
-        // The given start leaves the road's frame (on a curve tighter than the vehicle can
-        // follow, the trailer folds in beyond the centre of curvature): start instead from a
-        // closed-loop rollout that steers the tractor towards the outside of curves.
-        let te = Instant::now();
-        for (outside, on_road) in start::OUTSIDE_FRACTIONS {
-            let guess = tracking_guess(problem, outside, on_road);
-            evaluator.evaluate(&guess, true, &mut ev);
-            if ev.valid {
-                kappas = guess;
-                break;
-            }
+    run(problem, settings, backend, kappas, t0, &mut |_| {})
+}
+
+fn run(
+    problem: &Problem,
+    settings: &Settings,
+    backend: &mut dyn QpBackend,
+    kappas: Vec<f64>,
+    t0: Instant,
+    observer: Observer<'_>,
+) -> Solution {
+    let mut sqp = Sqp::new(problem, settings, kappas, t0);
+    let status = match sqp.start() {
+        Err(status) => status,
+        Ok(()) => sqp.iterate_all(backend, observer),
+    };
+    sqp.finish(status)
+}
+
+/// Iterations without a 1 % reduction of the violation (the exact one of the iterate and the
+/// linearised one of the QP) after which an infeasible problem is declared infeasible.
+const STALL_ITERATIONS: usize = 5;
+
+/// The SQP's state between iterations.
+struct Sqp<'a> {
+    problem: &'a Problem,
+    settings: &'a Settings,
+    evaluator: Evaluator<'a>,
+    /// The current iterate, the trial step and a second-order correction.
+    ev: Evaluation,
+    trial: Evaluation,
+    soc: Evaluation,
+    kappas: Vec<f64>,
+    ws: QpWorkspace,
+    /// Exact-penalty weight and trust radius.
+    mu: f64,
+    delta: f64,
+    /// The linearised violation of the QP at the last raise of the penalty.
+    raised_at_slack: Option<f64>,
+    /// The next QP gets the rows the last trial step asked for.
+    use_trial_rows: bool,
+    missing_retries: usize,
+    iterations: usize,
+    qp_iterations: u64,
+    history: Vec<IterationLog>,
+    eval_time: f64,
+    t0: Instant,
+    deadline: Option<Instant>,
+    /// The best iterate without corridor violation: its cost and inputs.
+    best_feasible: Option<(f64, Vec<f64>)>,
+    /// The smallest exact and linearised violations seen, and the iterations since either
+    /// fell by 1 %.
+    least_violation: f64,
+    least_slack: f64,
+    stalled: usize,
+}
+
+/// What one iteration decided.
+enum Next {
+    Continue,
+    Stop(Status),
+}
+
+impl<'a> Sqp<'a> {
+    fn new(problem: &'a Problem, settings: &'a Settings, kappas: Vec<f64>, t0: Instant) -> Self {
+        let mut evaluator = Evaluator::new(problem);
+        if settings.skip_far_points {
+            evaluator = evaluator.skipping_far_points(settings.activation_distance);
         }
-        eval_time += te.elapsed().as_secs_f64();
+        let deadline = settings
+            .max_time
+            .filter(|t| t.is_finite() && *t >= 0.0)
+            .map(|t| t0 + std::time::Duration::from_secs_f64(t));
+        Sqp {
+            problem,
+            settings,
+            evaluator,
+            ev: Evaluation::default(),
+            trial: Evaluation::default(),
+            soc: Evaluation::default(),
+            kappas,
+            ws: QpWorkspace::new(),
+            // The exact-penalty weight must exceed the multipliers of the corridor rows, but
+            // no more than needed: a huge weight lets round-off-sized violations of a trial
+            // step swamp its gain in the objective (the Maratos effect) and the trust region
+            // collapses. Start moderate and raise it from the QP's multiplier estimates.
+            mu: settings.penalty,
+            delta: settings.initial_trust,
+            raised_at_slack: None,
+            use_trial_rows: false,
+            missing_retries: 0,
+            iterations: 0,
+            qp_iterations: 0,
+            history: Vec::new(),
+            eval_time: 0.0,
+            t0,
+            deadline,
+            best_feasible: None,
+            least_violation: f64::INFINITY,
+            least_slack: f64::INFINITY,
+            stalled: 0,
+        }
     }
-    if !ev.valid {
-        return Solution::finish(ev, Status::InvalidStart, 0, 0, history, t0);
+
+    fn evaluate(&mut self, which: Which, kappas: &[f64]) {
+        let te = Instant::now();
+        let ev = match which {
+            Which::Current => &mut self.ev,
+            Which::Trial => &mut self.trial,
+            Which::Correction => &mut self.soc,
+        };
+        self.evaluator.evaluate(kappas, true, ev);
+        self.eval_time += te.elapsed().as_secs_f64();
     }
-    // The exact-penalty weight must exceed the multipliers of the corridor rows, but no more
-    // than needed: a huge weight lets round-off-sized violations of a trial step swamp its
-    // gain in the objective (the Maratos effect) and the trust region collapses. Start
-    // moderate and raise it from the QP's multiplier estimates.
-    let mut mu = settings.penalty;
-    let mut delta = settings.initial_trust;
-    let mut status = Status::MaxIterations;
-    let mut iterations = 0;
-    let mut qp_iterations = 0u64;
-    let mut use_trial_rows = false;
-    let mut missing_retries = 0;
-    let mut raised_at_slack: Option<f64> = None;
-    for it in 1..=settings.max_iterations {
-        iterations = it;
-        if use_trial_rows {
-            // Points the trial step pushed across a bound get rows; their records at the
-            // current iterate must be exact.
-            for idx in 0..trial.points.len() {
-                let t = &trial.points[idx];
-                if t.e > t.upper || t.e < t.lower {
-                    evaluator.refine(&mut ev, idx);
+
+    fn past_deadline(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+
+    /// Evaluates the start; when it leaves the road's frame (on a curve tighter than the
+    /// vehicle can follow, the trailer folds in beyond the centre of curvature), starts
+    /// instead from a closed-loop rollout that steers the tractor towards the outside of
+    /// curves.
+    fn start(&mut self) -> Result<(), Status> {
+        let kappas = std::mem::take(&mut self.kappas);
+        self.evaluate(Which::Current, &kappas);
+        self.kappas = kappas;
+        if !self.ev.valid {
+            for (outside, on_road) in start::OUTSIDE_FRACTIONS {
+                let guess = tracking_guess(self.problem, outside, on_road);
+                self.evaluate(Which::Current, &guess);
+                if self.ev.valid {
+                    self.kappas = guess;
+                    break;
                 }
             }
         }
-        let trial_rows = if use_trial_rows { Some(&trial) } else { None };
-        let (qp_status, model_value) = ws.solve(
-            problem, &evaluator, &ev, trial_rows, delta, mu, settings, backend, None,
-        );
-        qp_iterations += ws.last_qp_iterations() as u64;
-        if matches!(qp_status, QpStatus::Infeasible | QpStatus::Failed) {
-            delta *= 0.25;
-            history.push(settings::IterationLog::failed(it, delta));
-            if delta < settings.min_trust {
-                status = Status::QpFailure;
-                break;
-            }
-            continue;
+        if !self.ev.valid {
+            return Err(Status::InvalidStart);
         }
-        // Raise the penalty for the next iteration when a multiplier comes close to it (the
-        // slack of that row would otherwise be cheaper than satisfying it) — but only while
-        // raising pays: when the slacks of the linearisation did not shrink after the last
-        // raise, the violation is not a matter of price (the corridor is infeasible, locally
-        // at least) and a larger weight would only make the QPs ill-conditioned.
-        let lambda = ws.max_corridor_dual();
-        let slack = ws.slack_sum();
-        let raise_pays = slack <= settings.tol_violation
-            || raised_at_slack.is_none_or(|s0: f64| slack < 0.9 * s0);
-        let mu_next = if lambda > 0.5 * mu && raise_pays && mu < settings.max_penalty {
-            raised_at_slack = Some(slack);
-            (2.0 * lambda).max(4.0 * mu).min(settings.max_penalty)
-        } else {
-            mu
-        };
-        let merit0 = ev.cost() + mu * ev.violation_sum;
+        self.note_feasible();
+        Ok(())
+    }
+
+    fn iterate_all(&mut self, backend: &mut dyn QpBackend, observer: Observer<'_>) -> Status {
+        for it in 1..=self.settings.max_iterations {
+            self.iterations = it;
+            if self.past_deadline() {
+                return Status::TimeLimit;
+            }
+            let logged = self.history.len();
+            let next = self.iteration(it, backend);
+            for h in &self.history[logged..] {
+                observer(h);
+            }
+            if let Next::Stop(status) = next {
+                return status;
+            }
+        }
+        Status::MaxIterations
+    }
+
+    /// One SQP iteration: a QP around the current iterate, its step tried on the exact
+    /// rollout (with a second-order correction when the corridor's curvature spoils it),
+    /// accepted or rejected on the merit's reduction ratio.
+    fn iteration(&mut self, it: usize, backend: &mut dyn QpBackend) -> Next {
+        let settings = self.settings;
+        if self.use_trial_rows {
+            // Points the trial step pushed across a bound get rows; their records at the
+            // current iterate must be exact.
+            for idx in 0..self.trial.points.len() {
+                let t = &self.trial.points[idx];
+                if t.e > t.upper || t.e < t.lower {
+                    self.evaluator.refine(&mut self.ev, idx);
+                }
+            }
+        }
+        let trial_rows = self.use_trial_rows.then_some(&self.trial);
+        let (qp_status, model_value) = self.ws.solve(
+            self.problem,
+            &self.evaluator,
+            &self.ev,
+            trial_rows,
+            self.delta,
+            self.mu,
+            settings,
+            backend,
+            self.deadline,
+        );
+        self.qp_iterations += u64::from(self.ws.last_qp_iterations());
+        match qp_status {
+            QpStatus::TimeLimit => return Next::Stop(Status::TimeLimit),
+            QpStatus::Infeasible | QpStatus::Failed => {
+                self.delta *= 0.25;
+                self.history.push(IterationLog::failed(it, self.delta));
+                return if self.delta < settings.min_trust {
+                    Next::Stop(Status::QpFailure)
+                } else {
+                    Next::Continue
+                };
+            }
+            QpStatus::Solved | QpStatus::AlmostSolved => {}
+        }
+        let slack = self.ws.slack_sum();
+        let mu_next = self.next_penalty(slack);
+        let merit0 = self.ev.cost() + self.mu * self.ev.violation_sum;
         let pred = merit0 - model_value;
-        let step = ws.step_kappa_max();
-        let tol = if problem.objective.is_epigraph() {
+        if let Some(status) = self.converged(it, pred, merit0, mu_next, slack) {
+            return Next::Stop(status);
+        }
+        if self.past_deadline() {
+            return Next::Stop(Status::TimeLimit);
+        }
+        let step = self.ws.step_kappa_max();
+        let rho = self.try_step(backend, merit0, pred);
+        let accept = self.trial.valid && rho >= settings.eta_accept;
+        self.mu = mu_next;
+        self.history.push(IterationLog::new(
+            it,
+            &self.trial,
+            step,
+            pred,
+            rho,
+            self.delta,
+            accept,
+        ));
+        if accept {
+            self.accept(rho, step)
+        } else {
+            self.reject(step)
+        }
+    }
+
+    /// The penalty weight for the next iteration: raised when a multiplier comes close to it
+    /// (the slack of that row would otherwise be cheaper than satisfying it) — but only while
+    /// raising pays: when the slacks of the linearisation did not shrink after the last
+    /// raise, the violation is not a matter of price (the corridor is infeasible, locally at
+    /// least) and a larger weight would only make the QPs ill-conditioned.
+    fn next_penalty(&mut self, slack: f64) -> f64 {
+        let settings = self.settings;
+        let lambda = self.ws.max_corridor_dual();
+        let raise_pays = slack <= settings.tol_violation
+            || self.raised_at_slack.is_none_or(|s0: f64| slack < 0.9 * s0);
+        if lambda > 0.5 * self.mu && raise_pays && self.mu < settings.max_penalty {
+            self.raised_at_slack = Some(slack);
+            (2.0 * lambda).max(4.0 * self.mu).min(settings.max_penalty)
+        } else {
+            self.mu
+        }
+    }
+
+    /// Whether the QP's step says the iteration is over: a negligible predicted reduction at
+    /// a feasible iterate (optimal), or at an infeasible one whose violation a larger weight
+    /// would not reduce (infeasible: a stationary point of the exact-penalty merit, the least
+    /// violation this start reaches); or a violation that has stopped decreasing.
+    fn converged(
+        &mut self,
+        it: usize,
+        pred: f64,
+        merit0: f64,
+        mu_next: f64,
+        slack: f64,
+    ) -> Option<Status> {
+        let settings = self.settings;
+        let tol = if self.problem.objective.is_epigraph() {
             settings.tol_reduction_epigraph
         } else {
             settings.tol_reduction
         };
-        if pred <= tol * (1.0 + merit0.abs()) {
-            if ev.violation_max <= settings.tol_violation {
-                status = Status::Optimal;
-                history.push(settings::IterationLog::new(
-                    it, &ev, 0.0, pred, 1.0, delta, true,
-                ));
-                break;
+        let feasible = self.ev.violation_max <= settings.tol_violation;
+        let stalled = self.note_violation(slack);
+        let status = if pred <= tol * (1.0 + merit0.abs()) {
+            if feasible {
+                Some(Status::Optimal)
+            } else if mu_next == self.mu && slack > settings.tol_violation {
+                Some(Status::Infeasible)
+            } else {
+                None
             }
-            if mu_next == mu && slack > settings.tol_violation {
-                // A stationary point of the exact-penalty merit that violates the corridor,
-                // and a larger weight does not reduce the linearised violation: the least
-                // violation this start reaches. Waiting for the trust region to collapse
-                // would only cost more QPs.
-                status = Status::Infeasible;
-                history.push(settings::IterationLog::new(
-                    it, &ev, 0.0, pred, 1.0, delta, true,
-                ));
-                break;
-            }
-        }
-        let mut trial_kappas = std::mem::take(&mut trial.kappas);
-        ws.trial_kappas(problem, &kappas, &mut trial_kappas);
-        let te = Instant::now();
-        evaluator.evaluate(&trial_kappas, true, &mut trial);
-        eval_time += te.elapsed().as_secs_f64();
-        let mut merit1 = trial.cost() + mu * trial.violation_sum;
-        let mut rho = if pred > 0.0 {
-            (merit0 - merit1) / pred
+        } else if stalled && !feasible && mu_next == self.mu {
+            // Waiting for the trust region to collapse would only cost more QPs.
+            Some(Status::Infeasible)
         } else {
-            -1.0
+            None
         };
-        if trial.valid && rho < settings.eta_accept && trial.violation_sum > ev.violation_sum {
-            // The step was spoiled by the curvature of the corridor constraints: try a
-            // second-order correction before shrinking the trust region.
-            for idx in ws.corridor_points() {
-                evaluator.refine(&mut trial, idx);
-            }
-            let st = ws.solve_soc(&ev, &trial, backend, None);
-            if matches!(st, QpStatus::Solved | QpStatus::AlmostSolved) {
-                let mut soc_kappas = std::mem::take(&mut soc.kappas);
-                ws.trial_kappas(problem, &kappas, &mut soc_kappas);
-                let te = Instant::now();
-                evaluator.evaluate(&soc_kappas, true, &mut soc);
-                eval_time += te.elapsed().as_secs_f64();
-                let m = soc.cost() + mu * soc.violation_sum;
-                let r = (merit0 - m) / pred;
-                if soc.valid && r >= settings.eta_accept {
-                    std::mem::swap(&mut trial, &mut soc);
-                    merit1 = m;
-                    rho = r;
-                }
-            }
+        if status.is_some() {
+            self.history.push(IterationLog::new(
+                it, &self.ev, 0.0, pred, 1.0, self.delta, true,
+            ));
         }
-        let _ = merit1;
-        let accept = trial.valid && rho >= settings.eta_accept;
-        mu = mu_next;
-        history.push(settings::IterationLog::new(
-            it, &trial, step, pred, rho, delta, accept,
-        ));
-        if accept {
-            std::mem::swap(&mut ev, &mut trial);
-            kappas.copy_from_slice(&ev.kappas);
-            missing_retries = 0;
-            use_trial_rows = false;
-            if rho > 0.5 && step > 0.8 * delta {
-                delta = (2.0 * delta).min(settings.max_trust);
-            } else if rho < 0.25 {
-                delta = (0.5 * delta).max(settings.min_trust);
+        status
+    }
+
+    /// Records the violations of this iteration; true when neither has fallen by 1 % for
+    /// [`STALL_ITERATIONS`] iterations.
+    fn note_violation(&mut self, slack: f64) -> bool {
+        let v = self.ev.violation_sum;
+        let mut better = false;
+        if v < 0.99 * self.least_violation {
+            self.least_violation = v;
+            better = true;
+        }
+        if slack < 0.99 * self.least_slack {
+            self.least_slack = slack;
+            better = true;
+        }
+        self.stalled = if better { 0 } else { self.stalled + 1 };
+        self.stalled >= STALL_ITERATIONS
+    }
+
+    /// Evaluates the QP's step; when it fails on the curvature of the corridor constraints,
+    /// tries a second-order correction. Returns the reduction ratio of the step kept in
+    /// `self.trial`.
+    fn try_step(&mut self, backend: &mut dyn QpBackend, merit0: f64, pred: f64) -> f64 {
+        let settings = self.settings;
+        let mut trial_kappas = std::mem::take(&mut self.trial.kappas);
+        self.ws
+            .trial_kappas(self.problem, &self.kappas, &mut trial_kappas);
+        self.evaluate(Which::Trial, &trial_kappas);
+        self.trial.kappas = trial_kappas;
+        let ratio = |ev: &Evaluation, mu: f64| {
+            if pred > 0.0 {
+                (merit0 - (ev.cost() + mu * ev.violation_sum)) / pred
+            } else {
+                -1.0
             }
-            if step <= settings.tol_step && ev.violation_max <= settings.tol_violation {
-                status = Status::Optimal;
-                break;
-            }
+        };
+        let rho = ratio(&self.trial, self.mu);
+        let spoiled = self.trial.valid
+            && rho < settings.eta_accept
+            && self.trial.violation_sum > self.ev.violation_sum;
+        if !spoiled || self.past_deadline() {
+            return rho;
+        }
+        for idx in self.ws.corridor_points() {
+            self.evaluator.refine(&mut self.trial, idx);
+        }
+        let st = self
+            .ws
+            .solve_soc(&self.ev, &self.trial, backend, self.deadline);
+        self.qp_iterations += u64::from(self.ws.last_qp_iterations());
+        if !st.is_usable() {
+            return rho;
+        }
+        let mut soc_kappas = std::mem::take(&mut self.soc.kappas);
+        self.ws
+            .trial_kappas(self.problem, &self.kappas, &mut soc_kappas);
+        self.evaluate(Which::Correction, &soc_kappas);
+        self.soc.kappas = soc_kappas;
+        let r = ratio(&self.soc, self.mu);
+        if self.soc.valid && r >= settings.eta_accept {
+            std::mem::swap(&mut self.trial, &mut self.soc);
+            return r;
+        }
+        rho
+    }
+
+    fn accept(&mut self, rho: f64, step: f64) -> Next {
+        let settings = self.settings;
+        std::mem::swap(&mut self.ev, &mut self.trial);
+        self.kappas.copy_from_slice(&self.ev.kappas);
+        self.missing_retries = 0;
+        self.use_trial_rows = false;
+        self.note_feasible();
+        if rho > 0.5 && step > 0.8 * self.delta {
+            self.delta = (2.0 * self.delta).min(settings.max_trust);
+        } else if rho < 0.25 {
+            self.delta = (0.5 * self.delta).max(settings.min_trust);
+        }
+        if step <= settings.tol_step && self.ev.violation_max <= settings.tol_violation {
+            Next::Stop(Status::Optimal)
         } else {
-            use_trial_rows = trial.valid;
-            // A step spoiled only by points that had no row in the QP is retried with those
-            // rows and the same trust region (at most a few times in a row).
-            if trial.valid && missing_retries < 3 && ws.trial_hits_missing_rows(&trial) {
-                missing_retries += 1;
-                continue;
-            }
-            delta = 0.25 * step.min(delta);
-            if delta < settings.min_trust {
-                status = if ev.violation_max <= settings.tol_violation {
-                    Status::Optimal
-                } else {
-                    Status::Infeasible
-                };
-                break;
+            Next::Continue
+        }
+    }
+
+    fn reject(&mut self, step: f64) -> Next {
+        let settings = self.settings;
+        self.use_trial_rows = self.trial.valid;
+        // A step spoiled only by points that had no row in the QP is retried with those rows
+        // and the same trust region (at most a few times in a row).
+        if self.trial.valid
+            && self.missing_retries < 3
+            && self.ws.trial_hits_missing_rows(&self.trial)
+        {
+            self.missing_retries += 1;
+            return Next::Continue;
+        }
+        self.delta = 0.25 * step.min(self.delta);
+        if self.delta < settings.min_trust {
+            Next::Stop(if self.ev.violation_max <= settings.tol_violation {
+                Status::Optimal
+            } else {
+                Status::Infeasible
+            })
+        } else {
+            Next::Continue
+        }
+    }
+
+    /// Remembers the current iterate when it is the best one without corridor violation.
+    fn note_feasible(&mut self) {
+        let ev = &self.ev;
+        if ev.valid
+            && ev.violation_max <= self.settings.tol_violation
+            && self.best_feasible.as_ref().is_none_or(|(c, _)| ev.cost() < *c)
+        {
+            match &mut self.best_feasible {
+                Some((c, k)) => {
+                    *c = ev.cost();
+                    k.clone_from(&ev.kappas);
+                }
+                None => self.best_feasible = Some((ev.cost(), ev.kappas.clone())),
             }
         }
     }
-    if status == Status::MaxIterations && ev.violation_max > settings.tol_violation {
-        status = Status::MaxIterations;
+
+    /// The solution for `status`. A run stopped by its deadline or its iteration limit
+    /// returns the best iterate without corridor violation when the last one violates the
+    /// corridor (re-evaluated: it is not kept in full).
+    fn finish(mut self, status: Status) -> Solution {
+        let early = matches!(status, Status::TimeLimit | Status::MaxIterations);
+        if early && self.ev.violation_max > self.settings.tol_violation {
+            if let Some((_, kappas)) = self.best_feasible.take() {
+                self.evaluator.evaluate(&kappas, false, &mut self.ev);
+            }
+        }
+        let mut sol = Solution::finish(
+            self.ev,
+            status,
+            self.iterations,
+            self.qp_iterations,
+            self.history,
+            self.t0,
+        );
+        sol.penalty = self.mu;
+        sol.timing = Timing {
+            evaluate_s: self.eval_time,
+            qp_s: self.ws.qp_time,
+            assemble_s: self.ws.assemble_time,
+        };
+        sol
     }
-    let mut sol = Solution::finish(ev, status, iterations, qp_iterations, history, t0);
-    sol.penalty = mu;
-    sol.timing = Timing {
-        evaluate_s: eval_time,
-        qp_s: ws.qp_time,
-        assemble_s: ws.assemble_time,
-    };
-    sol
+}
+
+/// Which of the SQP's evaluations a rollout goes into.
+#[derive(Debug, Clone, Copy)]
+enum Which {
+    Current,
+    Trial,
+    Correction,
 }
 
 /// `target` clamped into `[prev - rate, prev + rate] ∩ [-max, max]` (non-empty whenever

@@ -41,6 +41,9 @@ pub struct Settings {
     /// For L-infinity objectives, a point enters the epigraph when its |offset| is within
     /// this of the current maximum, m.
     pub epigraph_window: f64,
+    /// Wall-clock budget of a solve, s (DESIGN "Bounded time"): the SQP stops with
+    /// [`Status::TimeLimit`](super::Status::TimeLimit) once it has passed.
+    pub max_time: Option<f64>,
 }
 
 impl Default for Settings {
@@ -61,6 +64,7 @@ impl Default for Settings {
             activation_distance: 2.0,
             skip_far_points: true,
             epigraph_window: 1.0,
+            max_time: None,
         }
     }
 }

@@ -18,6 +18,8 @@ pub enum Status {
     QpFailure,
     /// The first iterate could not be evaluated (the vehicle leaves the road's frame).
     InvalidStart,
+    /// The deadline (`Settings::max_time`) passed first.
+    TimeLimit,
 }
 
 impl Status {
@@ -29,6 +31,7 @@ impl Status {
             Status::MaxIterations => "max_iterations",
             Status::QpFailure => "qp_failure",
             Status::InvalidStart => "invalid_start",
+            Status::TimeLimit => "time_limit",
         }
     }
 }
@@ -78,6 +81,15 @@ pub struct Solution {
 }
 
 impl Solution {
+    /// Adds the iterations and times of an earlier solve this one continued from.
+    pub(crate) fn absorb(&mut self, earlier: &Solution) {
+        self.iterations += earlier.iterations;
+        self.qp_iterations += earlier.qp_iterations;
+        self.timing.evaluate_s += earlier.timing.evaluate_s;
+        self.timing.qp_s += earlier.timing.qp_s;
+        self.timing.assemble_s += earlier.timing.assemble_s;
+    }
+
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn finish(
         ev: Evaluation,

@@ -27,6 +27,15 @@ const START_MU: f64 = 1e-3;
 /// Barrier parameter of a warm start relative to the last objective, per pair.
 const WARM_GAP: f64 = 1e-4;
 
+/// Gondzio's centrality correctors per iteration, at most; each aims at a step longer by
+/// `CENTRALITY_STRETCH` and is kept when it gains at least `CENTRALITY_GAIN` of that, pulling
+/// the complementarity products into `[BETA_MIN, BETA_MAX]` times the centring target.
+const CENTRALITY_CORRECTORS: usize = 2;
+const CENTRALITY_STRETCH: f64 = 0.2;
+const CENTRALITY_GAIN: f64 = 0.1;
+const BETA_MIN: f64 = 0.1;
+const BETA_MAX: f64 = 10.0;
+
 /// Fraction of the distance to the boundary a step may cover.
 const STEP_FRACTION: f64 = 0.995;
 
@@ -39,6 +48,15 @@ enum Rhs {
     Corrector(f64),
     /// The stationarity error of the last step only (iterative refinement).
     Refine,
+    /// Only the complementarity targets in `gc_*`: a centrality correction (Gondzio).
+    Centrality,
+}
+
+impl Rhs {
+    /// Whether the residuals enter the right-hand side (else only targets or errors do).
+    fn with_residuals(self) -> bool {
+        matches!(self, Rhs::Affine | Rhs::Corrector(_))
+    }
 }
 
 /// Primal and dual variables, also used for steps.
@@ -136,6 +154,8 @@ pub(super) struct Measures {
     pub gap: f64,
     /// `max(1, |objective|, objective_scale)`, the scale of the gap.
     pub gap_scale: f64,
+    /// The duality gap itself, `sum s z`.
+    pub gap_sum: f64,
     pub objective: f64,
 }
 
@@ -191,6 +211,10 @@ pub(super) struct Kernel<const NZ: usize, const NX: usize, const NW: usize> {
     best: Point<NZ>,
     res: Residual<NZ>,
     err: Residual<NZ>,
+    /// Centrality-correction targets of the bounds, rows and elastic slacks.
+    gc_b: Vec<[f64; 4]>,
+    gc_r: Vec<f64>,
+    gc_e: Vec<f64>,
     memory: Memory<NZ>,
 }
 
@@ -378,6 +402,9 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         }
         self.res.resize(n, nr);
         self.err.resize(n, nr);
+        set(&mut self.gc_b, n - 1, [0.0; 4]);
+        set(&mut self.gc_r, nr, 0.0);
+        set(&mut self.gc_e, nr, 0.0);
     }
 
     /// Whether the last solved QP can start this one.
@@ -408,21 +435,43 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         m.objective = objective;
     }
 
-    /// The epigraph variable's start: just above the largest value its hard rows bound.
-    fn start_t(&self, qp: &StageQp) -> f64 {
-        if !self.epi {
-            return 0.0;
-        }
+    /// The largest value the hard epigraph rows bound (what the epigraph variable must at
+    /// least be at the step zero).
+    fn least_t(&self, qp: &StageQp) -> f64 {
         let rows = &qp.rows;
         let t0 = (0..rows.len())
             .filter(|&j| rows.ct[j] < 0.0 && !rows.elastic[j])
             .map(|j| rows.h[j] / rows.ct[j])
             .fold(f64::NEG_INFINITY, f64::max);
-        if t0.is_finite() {
+        if self.epi && t0.is_finite() {
+            t0
+        } else {
+            0.0
+        }
+    }
+
+    /// The epigraph variable's start: just above the largest value its hard rows bound.
+    fn start_t(&self, qp: &StageQp) -> f64 {
+        let t0 = self.least_t(qp);
+        if self.epi {
             t0 + 1e-3 * (1.0 + t0.abs())
         } else {
             0.0
         }
+    }
+
+    /// The QP's objective at the step zero with the least slacks: the value every solution
+    /// improves on, the scale of the reduction a solve must resolve.
+    pub fn zero_step_objective(&self, qp: &StageQp) -> f64 {
+        let rows = &qp.rows;
+        let t = self.least_t(qp);
+        let mut v = qp.qt * t;
+        for j in 0..rows.len() {
+            if rows.elastic[j] {
+                v += qp.penalty * (rows.ct[j] * t - rows.h[j]).max(0.0);
+            }
+        }
+        v
     }
 
     /// A row at the central point of its own one-dimensional problem for barrier parameter
@@ -466,7 +515,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         if rows.elastic.iter().any(|&e| e) {
             scale = scale.max(qp.penalty / START_MU);
         }
-        let mu = START_MU * scale;
+        let mu = START_MU * scale * std::env::var("MUF").map(|v| v.parse::<f64>().unwrap()).unwrap_or(1.0);
         self.zero_primal(qp);
         for j in 0..rows.len() {
             let free = rows.h[j] - rows.ct[j] * self.it.t;
@@ -624,6 +673,26 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         std::mem::swap(&mut self.aff, &mut self.step);
         self.backward(qp, &bl, Rhs::Corrector(target), false)?;
         let mut roll = self.forward(qp, &bl, Rhs::Corrector(target))?;
+        for _ in 0..CENTRALITY_CORRECTORS {
+            if roll.alpha >= 1.0 {
+                break;
+            }
+            let aim = (roll.alpha + CENTRALITY_STRETCH).min(1.0);
+            self.centrality_targets(qp, aim, target);
+            self.backward(qp, &bl, Rhs::Centrality, false)?;
+            std::mem::swap(&mut self.step, &mut self.corr);
+            self.forward(qp, &bl, Rhs::Centrality)?;
+            std::mem::swap(&mut self.step, &mut self.corr);
+            self.trial.clone_from(&self.step);
+            self.step.add(&self.corr, 1.0);
+            let alpha = self.step_length(qp);
+            if alpha >= roll.alpha + CENTRALITY_GAIN * CENTRALITY_STRETCH {
+                roll.alpha = alpha;
+            } else {
+                std::mem::swap(&mut self.step, &mut self.trial);
+                break;
+            }
+        }
         if refine {
             self.trial.clone_from(&self.it);
             self.trial.add(&self.step, 1.0);
@@ -652,6 +721,37 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         }
         self.it.add(&self.step, alpha);
         Ok(Progress::Step)
+    }
+
+    /// Gondzio's targets for a step of length `aim` along `self.step`: the complementarity
+    /// products that step would leave outside `[BETA_MIN, BETA_MAX] * target` are pulled back
+    /// into it; the rest keep theirs.
+    fn centrality_targets(&mut self, qp: &StageQp, aim: f64, target: f64) {
+        let (lo, hi) = (BETA_MIN * target, BETA_MAX * target);
+        let pull = |s: f64, z: f64, ds: f64, dz: f64| {
+            let p = (s + aim * ds) * (z + aim * dz);
+            if p < lo {
+                lo - p
+            } else if p > hi {
+                (hi - p).max(-hi)
+            } else {
+                0.0
+            }
+        };
+        let (it, st) = (&self.it, &self.step);
+        for i in 0..self.n - 1 {
+            for k in 0..4 {
+                self.gc_b[i][k] = pull(it.bs[i][k], it.bz[i][k], st.bs[i][k], st.bz[i][k]);
+            }
+        }
+        for j in 0..qp.rows.len() {
+            self.gc_r[j] = pull(it.rs[j], it.rz[j], st.rs[j], st.rz[j]);
+            self.gc_e[j] = if qp.rows.elastic[j] {
+                pull(it.sg[j], it.ez[j], st.sg[j], st.ez[j])
+            } else {
+                0.0
+            };
+        }
     }
 
     /// Largest step along `self.step` that keeps every pair positive.
@@ -707,10 +807,13 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         let (it, a) = (&self.it, &self.aff);
         let rows = &qp.rows;
         let res = if rhs == Rhs::Refine { &self.err } else { &self.res };
+        let centrality = rhs == Rhs::Centrality;
         let mut g = [0.0; NW];
-        g[1..1 + NZ].copy_from_slice(&res.rd_dz[i]);
-        if i == 0 && self.epi {
-            g[Self::IT] = res.rd_t;
+        if !centrality {
+            g[1..1 + NZ].copy_from_slice(&res.rd_dz[i]);
+            if i == 0 && self.epi {
+                g[Self::IT] = res.rd_t;
+            }
         }
         for j in rows.of_stage(i) {
             let (s, z) = (it.rs[j], it.rz[j]);
@@ -718,6 +821,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 Rhs::Affine => (self.res.rri[j], s * z),
                 Rhs::Corrector(tau) => (self.res.rri[j], s * z + a.rs[j] * a.rz[j] - tau),
                 Rhs::Refine => (0.0, 0.0),
+                Rhs::Centrality => (0.0, -self.gc_r[j]),
             };
             let vv = (z * ri - rc) / s;
             self.rvv[j] = vv;
@@ -727,11 +831,13 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                     Rhs::Affine => sg * ez,
                     Rhs::Corrector(tau) => sg * ez + a.sg[j] * a.ez[j] - tau,
                     Rhs::Refine => 0.0,
+                    Rhs::Centrality => -self.gc_e[j],
                 };
                 let evv = -rce / sg;
                 self.evv[j] = evv;
                 let (wa, wb) = (self.wa[j], self.wb[j]);
-                (wb * vv - wa * evv + wa * res.rd_sg[j]) / (wa + wb)
+                let rdsg = if centrality { 0.0 } else { res.rd_sg[j] };
+                (wb * vv - wa * evv + wa * rdsg) / (wa + wb)
             } else {
                 vv
             };
@@ -754,11 +860,13 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                         s[k] * z[k] + a.bs[i][k] * a.bz[i][k] - tau,
                     ),
                     Rhs::Refine => (0.0, 0.0),
+                    Rhs::Centrality => (0.0, -self.gc_b[i][k]),
                 };
                 vv[k] = (z[k] * ri - rc) / s[k];
             }
             self.bvv[i] = vv;
-            g[0] = res.rd_u[i] + vv[0] - vv[1] + vv[2] - vv[3];
+            let rd_u = if centrality { 0.0 } else { res.rd_u[i] };
+            g[0] = rd_u + vv[0] - vv[1] + vv[2] - vv[3];
             g[Self::IP] = -(vv[2] - vv[3]);
         }
         g
@@ -844,7 +952,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             }
             // tmp = P_{i+1} (c, 0, 0) + p_{i+1} with c the dynamics offset.
             let mut cbar = [0.0; NX];
-            if rhs != Rhs::Refine {
+            if rhs.with_residuals() {
                 cbar[..NZ].copy_from_slice(&self.res.re[i]);
             }
             let mut tmp = p_mul(&self.l[i + 1], &cbar);
@@ -967,7 +1075,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             count: 0,
         };
         let (it, res) = (&self.it, &self.res);
-        let refine = rhs == Rhs::Refine;
+        let refine = !rhs.with_residuals();
         let st = &mut self.step;
         st.t = dt;
         let mut du_prev = 0.0;
@@ -1028,10 +1136,10 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 let wa = self.wa[j];
                 if rows.elastic[j] {
                     let wb = self.wb[j];
-                    let rdsg = if refine {
-                        self.err.rd_sg[j]
-                    } else {
-                        res.rd_sg[j]
+                    let rdsg = match rhs {
+                        Rhs::Refine => self.err.rd_sg[j],
+                        Rhs::Centrality => 0.0,
+                        _ => res.rd_sg[j],
                     };
                     let dsg = (wa * a + self.rvv[j] + self.evv[j] - rdsg) / (wa + wb);
                     let ar = a - dsg;
@@ -1180,6 +1288,7 @@ fn compute_residuals<const NZ: usize>(
         dual: n_dual / d_scale,
         gap: gap / gap_scale,
         gap_scale,
+        gap_sum: gap,
         objective: obj,
     }
 }

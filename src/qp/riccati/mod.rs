@@ -44,6 +44,12 @@ pub struct IpmSettings {
     pub warm_start: bool,
     /// Iteration limit of a warm start.
     pub warm_max_iter: u32,
+    /// A solve may stop as soon as the residuals meet the tolerance and the duality gap is
+    /// below this fraction of the objective's reduction from the step zero: the QP's value,
+    /// and with it the SQP's predicted reduction, is then known to that fraction, which is
+    /// all the SQP's ratio test needs. Early SQP subproblems, with large reductions, are
+    /// thereby spared the slow last digits of the gap.
+    pub reduction_gap: f64,
 }
 
 impl Default for IpmSettings {
@@ -54,6 +60,7 @@ impl Default for IpmSettings {
             reduced_tolerance: 1e-6,
             warm_start: true,
             warm_max_iter: 30,
+            reduction_gap: 1e-3,
         }
     }
 }
@@ -268,6 +275,7 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
     };
     let mut first = f64::NAN;
     let mut best = f64::INFINITY;
+    let zero = k.zero_step_objective(qp);
     let mut best_objective = 0.0;
     let mut kept = false;
     let mut local = 0;
@@ -277,7 +285,10 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
         if !m.worst().is_finite() {
             return Err("non-finite iterates");
         }
-        if m.worst() <= set.tolerance {
+        let gap_allowed = (set.tolerance * m.gap_scale).max(set.reduction_gap * (zero - m.objective));
+        if m.worst() <= set.tolerance
+            || (m.primal <= set.tolerance && m.dual <= set.tolerance && m.gap_sum <= gap_allowed)
+        {
             return Ok((QpStatus::Solved, m.objective));
         }
         if local == 0 {
