@@ -5,7 +5,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use tractrix::ocp::{Evaluation, Evaluator, Objective, Problem};
-use tractrix::qp::{QpBackend, QpSolution, RiccatiBackend};
+use tractrix::qp::{QpBackend, RiccatiBackend, StageSolution};
 use tractrix::scenario::builtin;
 use tractrix::sqp::{initial_guess, Settings, Subproblem};
 
@@ -46,7 +46,7 @@ struct Rig<'a> {
     ev: Evaluation,
     sub: Subproblem,
     backend: RiccatiBackend,
-    out: QpSolution,
+    out: StageSolution,
 }
 
 impl<'a> Rig<'a> {
@@ -57,9 +57,9 @@ impl<'a> Rig<'a> {
             evaluator: Evaluator::new(problem).skipping_far_points(settings.activation_distance),
             settings,
             ev: Evaluation::default(),
-            sub: Subproblem::new(problem),
-            backend: RiccatiBackend::standalone(),
-            out: QpSolution::default(),
+            sub: Subproblem::new(),
+            backend: RiccatiBackend::default(),
+            out: StageSolution::default(),
         }
     }
 
@@ -78,9 +78,9 @@ impl<'a> Rig<'a> {
         );
         // Solved or not (the first j5 QP, from a start far off its optimum, runs to the
         // iteration limit), the solve must have worked through its iterations in place.
-        let _status = self.backend.solve(&self.sub.qp(), &mut self.out);
+        self.backend.solve(self.sub.qp(), &mut self.out, None);
         let made = allocations() - before;
-        assert!(self.out.iterations > 0 && !self.out.x.is_empty());
+        assert!(self.out.iterations > 0 && !self.out.u.is_empty());
         made
     }
 }
@@ -105,7 +105,7 @@ fn evaluation_assembly_and_qp_solve_allocate_nothing_when_warm() {
         );
         let what = format!("{name} {}", objective.alias());
         assert_eq!(rig.round(&kappas), 0, "{what}: the warm round allocated");
-        let _ = rig.round(&nudged);
+        rig.round(&nudged);
         assert_eq!(rig.round(&kappas), 0, "{what}: returning allocated");
     }
 }

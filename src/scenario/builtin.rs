@@ -4,7 +4,7 @@ use super::{InitialSpec, ObstacleSpec, PlannerSpec, RoadSpec, Scenario, SegmentF
 use std::f64::consts::PI;
 
 /// Names and one-line descriptions of the built-in scenarios.
-pub const BUILTINS: [(&str, &str); 6] = [
+pub const BUILTINS: [(&str, &str); 7] = [
     (
         "paper-uturn",
         "scania-24m, 180-degree U-turn at curvature 0.065 between two 42.934 m lines (134.2 m), widths 10/10, ds 0.1, j3 K=0.45",
@@ -16,6 +16,10 @@ pub const BUILTINS: [(&str, &str); 6] = [
     (
         "paper-obstacles",
         "scania-24m, the U-turn with two box obstacles (inside early, outside late), narrower road, ds 0.2, j3 K=0.45",
+    ),
+    (
+        "junction-right90",
+        "cebon-17m, right turn at a junction: 40 m, a 90-degree arc of radius 12 m, 40 m; a 3.5 m lane (right 1.75) and the opposing lane (left 5.25), ds 0.1, j3 K=0.40",
     ),
     (
         "blocked-road",
@@ -73,6 +77,9 @@ fn uturn_segments() -> Vec<SegmentFile> {
         },
     ]
 }
+
+/// Radius of the junction-right90 turn, m.
+const JUNCTION_RADIUS: f64 = 12.0;
 
 /// A built-in scenario by name.
 pub fn builtin(name: &str) -> Option<Scenario> {
@@ -171,6 +178,33 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 ],
                 planner: planner("j3", 0.45, 0.2),
                 base_dir: None,
+            })
+        }
+        "junction-right90" => {
+            // The reference line is the centre of the right-hand lane; the vehicle may use the
+            // opposing lane on its left.
+            let k = -1.0 / JUNCTION_RADIUS;
+            Some(Scenario {
+                base_dir: None,
+                name: Some("junction-right90".into()),
+                vehicle: preset("cebon-17m"),
+                road: RoadSpec {
+                    start: [0.0, 0.0],
+                    heading: 0.0,
+                    left_width: Some(1.75 + 3.5),
+                    right_width: Some(1.75),
+                    segments: vec![
+                        SegmentFile::Line { length: 40.0 },
+                        SegmentFile::Arc {
+                            length: 0.5 * PI * JUNCTION_RADIUS,
+                            curvature: k,
+                        },
+                        SegmentFile::Line { length: 40.0 },
+                    ],
+                    ..RoadSpec::default()
+                },
+                obstacles: vec![],
+                planner: planner("j3", 0.40, 0.1),
             })
         }
         "blocked-road" => Some(Scenario {

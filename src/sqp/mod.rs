@@ -136,9 +136,18 @@ fn run(
     sqp.finish(status)
 }
 
-/// Iterations without a 1 % reduction of the violation (the exact one of the iterate and the
-/// linearised one of the QP) after which an infeasible problem is declared infeasible.
-const STALL_ITERATIONS: usize = 5;
+/// Iterations without a [`STALL_PROGRESS`] reduction of the violation (the exact one of the
+/// iterate and the linearised one of the QP) after which an iterate that still violates the
+/// corridor by more than [`STALL_VIOLATION`] is declared infeasible: the least-violation
+/// point is then known well enough for a diagnosis, and its last few percent would cost far
+/// more QPs (nearly linear ones, the hardest kind) than the whole feasible plan.
+const STALL_ITERATIONS: usize = 4;
+
+/// See [`STALL_ITERATIONS`].
+const STALL_PROGRESS: f64 = 0.95;
+
+/// See [`STALL_ITERATIONS`], m.
+const STALL_VIOLATION: f64 = 1e-2;
 
 /// The SQP's state between iterations.
 struct Sqp<'a> {
@@ -168,7 +177,7 @@ struct Sqp<'a> {
     /// The best iterate without corridor violation: its cost and inputs.
     best_feasible: Option<(f64, Vec<f64>)>,
     /// The smallest exact and linearised violations seen, and the iterations since either
-    /// fell by 1 %.
+    /// fell by the factor [`STALL_PROGRESS`].
     least_violation: f64,
     least_slack: f64,
     stalled: usize,
@@ -312,8 +321,13 @@ impl<'a> Sqp<'a> {
             QpStatus::Infeasible | QpStatus::Failed => {
                 self.delta *= 0.25;
                 self.history.push(IterationLog::failed(it, self.delta));
+                self.stalled += 1;
                 return if self.delta < settings.min_trust {
                     Next::Stop(Status::QpFailure)
+                } else if self.stalled >= STALL_ITERATIONS
+                    && self.ev.violation_max > STALL_VIOLATION
+                {
+                    Next::Stop(Status::Infeasible)
                 } else {
                     Next::Continue
                 };
@@ -396,7 +410,7 @@ impl<'a> Sqp<'a> {
             } else {
                 None
             }
-        } else if stalled && !feasible && mu_next == self.mu {
+        } else if stalled && self.ev.violation_max > STALL_VIOLATION && mu_next == self.mu {
             // Waiting for the trust region to collapse would only cost more QPs.
             Some(Status::Infeasible)
         } else {
@@ -410,16 +424,16 @@ impl<'a> Sqp<'a> {
         status
     }
 
-    /// Records the violations of this iteration; true when neither has fallen by 1 % for
-    /// [`STALL_ITERATIONS`] iterations.
+    /// Records the violations of this iteration; true when neither has fallen by the factor
+    /// [`STALL_PROGRESS`] for [`STALL_ITERATIONS`] iterations.
     fn note_violation(&mut self, slack: f64) -> bool {
         let v = self.ev.violation_sum;
         let mut better = false;
-        if v < 0.99 * self.least_violation {
+        if v < STALL_PROGRESS * self.least_violation {
             self.least_violation = v;
             better = true;
         }
-        if slack < 0.99 * self.least_slack {
+        if slack < STALL_PROGRESS * self.least_slack {
             self.least_slack = slack;
             better = true;
         }

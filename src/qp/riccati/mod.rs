@@ -275,8 +275,8 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
     };
     let mut first = f64::NAN;
     let mut best = f64::INFINITY;
+    let mut best_m = None;
     let zero = k.zero_step_objective(qp);
-    let mut best_objective = 0.0;
     let mut kept = false;
     let mut local = 0;
     let status = loop {
@@ -298,38 +298,48 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
         }
         if m.worst() < best {
             best = m.worst();
-            best_objective = m.objective;
+            best_m = Some(m);
             if best <= KEEP_BELOW {
                 k.keep_best();
                 kept = true;
             }
         } else if kept && m.worst() > DETERIORATION * best {
-            break reduced_status(best, set);
+            break None;
         }
         if deadline.is_some_and(|t| Instant::now() >= t) {
-            break QpStatus::TimeLimit;
+            break Some(QpStatus::TimeLimit);
         }
         if local >= max_iter {
-            break reduced_status(best, set);
+            break None;
         }
         local += 1;
         *iterations += 1;
         let floor = TARGET_FLOOR * set.tolerance * m.gap_scale;
         if let Progress::Stalled = k.iterate(qp, m.dual <= REFINE_FROM, floor)? {
-            break reduced_status(best, set);
+            break None;
         }
+    };
+    let Some(m) = best_m else {
+        return Err("no iterate");
     };
     if kept {
         k.restore_best();
     }
-    Ok((status, best_objective))
+    Ok((status.unwrap_or_else(|| reduced_status(&m, set)), m.objective))
 }
 
-/// The status of a solve that stopped early, its best iterate's worst measure `best`.
-fn reduced_status(best: f64, set: &IpmSettings) -> QpStatus {
-    if best <= set.tolerance {
+/// A point that is primal feasible and nearly stationary is usable with a relative gap up to
+/// this: its objective is then an upper bound of the optimum, that close.
+const USABLE_GAP: f64 = 1e-4;
+
+/// The status of a solve that stopped early with the best iterate's measures `m` (see
+/// [`USABLE_GAP`]).
+fn reduced_status(m: &kernel::Measures, set: &IpmSettings) -> QpStatus {
+    if m.worst() <= set.tolerance {
         QpStatus::Solved
-    } else if best <= set.reduced_tolerance {
+    } else if m.worst() <= set.reduced_tolerance
+        || (m.primal <= set.tolerance && m.dual <= set.reduced_tolerance && m.gap <= USABLE_GAP)
+    {
         QpStatus::AlmostSolved
     } else {
         QpStatus::Failed
