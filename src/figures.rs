@@ -34,9 +34,18 @@ impl Default for RoadStyles {
 /// Draws the road surface, edges, reference line and obstacles over `[s_a, s_b]`.
 pub fn draw_road(map: &mut MapFigure, problem: &Problem, s_a: f64, s_b: f64, st: &RoadStyles) {
     let road = &problem.road;
-    let (left, right) = road.edges(s_a, s_b, 0.25);
-    let left: Vec<(f64, f64)> = left.iter().map(|p| (p[0], p[1])).collect();
-    let right: Vec<(f64, f64)> = right.iter().map(|p| (p[0], p[1])).collect();
+    let stations = edge_stations(road, s_a, s_b, 0.25);
+    let edge = |sign: f64, width: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+        stations
+            .iter()
+            .map(|&s| {
+                let p = road.frame(s).offset(sign * width(s));
+                (p[0], p[1])
+            })
+            .collect()
+    };
+    let left = edge(1.0, &|s| road.left_width(s));
+    let right = edge(-1.0, &|s| road.right_width(s));
     // The surface is drawn as quads so that a road overlapping itself is filled correctly.
     for k in 0..left.len().saturating_sub(1) {
         map.polygon(
@@ -62,6 +71,20 @@ pub fn draw_road(map: &mut MapFigure, problem: &Problem, s_a: f64, s_b: f64, st:
                 .centered(),
         );
     }
+}
+
+/// Arc lengths at which to draw the road edges over `[s_a, s_b]`: every `step` and at every
+/// width station inside, so that the kinks of tabulated widths are drawn where they are.
+pub fn edge_stations(road: &Road, s_a: f64, s_b: f64, step: f64) -> Vec<f64> {
+    let n = ((s_b - s_a) / step).ceil().max(1.0) as usize;
+    let mut s: Vec<f64> = (0..=n)
+        .map(|j| s_a + (s_b - s_a) * j as f64 / n as f64)
+        .collect();
+    if let crate::road::Widths::Table { s: st, .. } = &road.widths {
+        s.extend(st.iter().copied().filter(|x| *x > s_a && *x < s_b));
+        s.sort_by(f64::total_cmp);
+    }
+    s
 }
 
 fn sample_line(road: &Road, s_a: f64, s_b: f64, e: f64) -> Vec<(f64, f64)> {
@@ -259,8 +282,9 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
     // ones (OpenDRIVE lanes), so that the edges drawn are those at each sample.
     let edge = Style::line(palette::DARK_GREY, 1.0).dashed();
     let constant = matches!(problem.road.widths, crate::road::Widths::Constant { .. });
-    let lw: Vec<f64> = s.iter().map(|&x| problem.road.left_width(x)).collect();
-    let rw: Vec<f64> = s.iter().map(|&x| -problem.road.right_width(x)).collect();
+    let se = edge_stations(&problem.road, s[0], s[s.len() - 1], problem.ds);
+    let lw: Vec<f64> = se.iter().map(|&x| problem.road.left_width(x)).collect();
+    let rw: Vec<f64> = se.iter().map(|&x| -problem.road.right_width(x)).collect();
     for (label, values) in [("tractor e_y [m]", &ey), ("trailer e_y [m]", &te)] {
         let (name, color) = if label.starts_with("tractor") {
             ("e_y (rear axle)", TRACTOR)
@@ -276,8 +300,8 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
                 .add_ref_line(rw[0], "right edge", edge.clone());
         } else {
             panel
-                .add_series("left edge", &s, &lw, edge.clone())
-                .add_series("right edge", &s, &rw, edge.clone());
+                .add_series("left edge", &se, &lw, edge.clone())
+                .add_series("right edge", &se, &rw, edge.clone());
         }
     }
     chart.add_panel("joint angle β [deg]").add_series(

@@ -759,3 +759,133 @@ fn check_missing_plan_file() {
     let (code, err) = run(&["check", f.to_str().unwrap(), "/nonexistent/path.csv"]);
     assert_error(code, &err, &["/nonexistent/path.csv"]);
 }
+
+// ---- s-dependent widths: `left_width = [[s, w], ...]` ----
+
+/// The base road with `left_width` replaced.
+fn bad_left_width(name: &str, left: &str, needles: &[&str]) {
+    bad_road(
+        name,
+        &road_with(
+            &format!("left_width = {left}\nright_width = 4.0"),
+            "[ { kind = \"line\", length = 30.0 } ]",
+        ),
+        needles,
+    );
+}
+
+#[test]
+fn width_stations_repeated_s() {
+    bad_left_width(
+        "width_stations_repeated_s",
+        "[[0.0, 4.0], [10.0, 4.0], [10.0, 5.0]]",
+        &["road.left_width[2]", "s = 10", "increasing"],
+    );
+}
+
+#[test]
+fn width_stations_decreasing_s() {
+    bad_left_width(
+        "width_stations_decreasing_s",
+        "[[0.0, 4.0], [10.0, 4.0], [5.0, 5.0]]",
+        &["road.left_width[2]", "s = 5", "previous", "s = 10"],
+    );
+}
+
+#[test]
+fn width_station_zero() {
+    bad_left_width(
+        "width_station_zero",
+        "[[0.0, 4.0], [10.0, 0.0]]",
+        &["road.left_width[1]", "positive", "got 0"],
+    );
+}
+
+#[test]
+fn width_station_negative() {
+    bad_left_width(
+        "width_station_negative",
+        "[[0.0, 4.0], [10.0, -1.0]]",
+        &["road.left_width[1]", "positive", "got -1"],
+    );
+}
+
+#[test]
+fn width_station_nan() {
+    bad_left_width(
+        "width_station_nan",
+        "[[0.0, 4.0], [10.0, nan]]",
+        &["road.left_width[1]", "NaN"],
+    );
+}
+
+#[test]
+fn width_station_s_infinite() {
+    bad_left_width(
+        "width_station_s_infinite",
+        "[[inf, 4.0]]",
+        &["road.left_width[0]", "s must be finite", "inf"],
+    );
+}
+
+#[test]
+fn width_stations_empty() {
+    bad_left_width("width_stations_empty", "[]", &["road.left_width", "empty"]);
+}
+
+#[test]
+fn width_station_three_numbers() {
+    bad_left_width(
+        "width_station_three_numbers",
+        "[[0.0, 4.0, 5.0]]",
+        &["road.left_width[0]", "[s, width]", "3 number"],
+    );
+}
+
+#[test]
+fn width_stations_flat_list() {
+    bad_left_width(
+        "width_stations_flat_list",
+        "[0.0, 4.0]",
+        &[
+            "road.left_width[0]",
+            "[s, width]",
+            "1 number",
+            "[[s, width], ...]",
+        ],
+    );
+}
+
+#[test]
+fn width_station_not_a_number() {
+    bad_left_width(
+        "width_station_not_a_number",
+        "[[0.0, \"wide\"]]",
+        &["line 5", "invalid type", "wide", "expected a number"],
+    );
+}
+
+#[test]
+fn width_stations_narrower_than_vehicle() {
+    bad_road(
+        "width_stations_narrower_than_vehicle",
+        &road_with(
+            "left_width = [[0.0, 4.0], [10.0, 0.5], [20.0, 4.0]]\nright_width = 1.0",
+            "[ { kind = \"line\", length = 30.0 } ]",
+        ),
+        &["road.left_width + road.right_width", "at s = 10", "0.5 + 1"],
+    );
+}
+
+#[test]
+fn width_stations_beyond_inner_edge() {
+    // The left width reaches 4 m on the arc (from s = 8 m): 4 * 0.3 >= 1.
+    bad_road(
+        "width_stations_beyond_inner_edge",
+        &road_with(
+            "left_width = [[0.0, 2.0], [8.0, 4.0]]\nright_width = 4.0",
+            "[ { kind = \"line\", length = 10.0 }, { kind = \"arc\", length = 10.0, curvature = 0.3 } ]",
+        ),
+        &["road.segments[1]", "0.3", "left_width 4"],
+    );
+}

@@ -491,7 +491,7 @@ fn scenario_errors_name_the_field() {
         (
             {
                 let mut s = xodr_scenario(&g, &["A:-1"]);
-                s.road.left_width = Some(3.0);
+                s.road.left_width = Some(3.0.into());
                 s.road.segments = vec![tractrix::scenario::SegmentFile::Line { length: 10.0 }];
                 s
             },

@@ -69,8 +69,8 @@ fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
         s
     };
     let mut narrow = base.clone();
-    narrow.road.left_width = Some(6.0);
-    narrow.road.right_width = Some(6.0);
+    narrow.road.left_width = Some(6.0.into());
+    narrow.road.right_width = Some(6.0.into());
     let mut coarse = base.clone();
     coarse.planner.ds = 0.2;
     let mut hitch = base.clone();
@@ -1087,11 +1087,10 @@ fn sensitivity_text(d: &ReportData) -> String {
     );
     // Narrow road: which objectives reach the edge.
     let narrow = &d.variants[V_NARROW].1;
-    let w = narrow
-        .road
-        .left_width
-        .unwrap_or(f64::NAN)
-        .min(narrow.road.right_width.unwrap_or(f64::NAN));
+    let width = |w: &Option<tractrix::scenario::WidthSpec>| {
+        w.as_ref().and_then(|w| w.constant()).unwrap_or(f64::NAN)
+    };
+    let w = width(&narrow.road.left_width).min(width(&narrow.road.right_width));
     let mut capped = Vec::new();
     let mut free = Vec::new();
     for o in VARIANT_OBJECTIVES {

@@ -91,8 +91,8 @@ pub fn uturn_family(vehicle: &VehicleSpec, curvatures: &[f64], ds: f64) -> Vec<(
                     road: RoadSpec {
                         start: [0.0, 0.0],
                         heading: 0.0,
-                        left_width: Some(UTURN_FAMILY_WIDTH),
-                        right_width: Some(UTURN_FAMILY_WIDTH),
+                        left_width: Some(UTURN_FAMILY_WIDTH.into()),
+                        right_width: Some(UTURN_FAMILY_WIDTH.into()),
                         segments: vec![
                             SegmentFile::Line {
                                 length: UTURN_FAMILY_STRAIGHT,

@@ -83,8 +83,8 @@ pub fn builtin(name: &str) -> Option<Scenario> {
             road: RoadSpec {
                 start: [0.0, 0.0],
                 heading: 0.0,
-                left_width: Some(10.0),
-                right_width: Some(10.0),
+                left_width: Some(10.0.into()),
+                right_width: Some(10.0.into()),
                 segments: uturn_segments(),
                 ..RoadSpec::default()
             },
@@ -102,8 +102,8 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: Some(10.0),
-                    right_width: Some(10.0),
+                    left_width: Some(10.0.into()),
+                    right_width: Some(10.0.into()),
                     segments: vec![
                         SegmentFile::Line { length: line },
                         SegmentFile::Arc {
@@ -154,8 +154,8 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: Some(8.0),
-                    right_width: Some(8.0),
+                    left_width: Some(8.0.into()),
+                    right_width: Some(8.0.into()),
                     segments: uturn_segments(),
                     ..RoadSpec::default()
                 },
@@ -180,8 +180,8 @@ pub fn builtin(name: &str) -> Option<Scenario> {
             road: RoadSpec {
                 start: [0.0, 0.0],
                 heading: 0.0,
-                left_width: Some(3.5),
-                right_width: Some(3.5),
+                left_width: Some(3.5.into()),
+                right_width: Some(3.5.into()),
                 segments: vec![SegmentFile::Line { length: 30.0 }],
                 ..RoadSpec::default()
             },
@@ -203,8 +203,8 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: Some(1.8),
-                    right_width: Some(1.8),
+                    left_width: Some(1.8.into()),
+                    right_width: Some(1.8.into()),
                     segments: vec![
                         SegmentFile::Line { length: 5.0 },
                         SegmentFile::Arc {
@@ -230,8 +230,8 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: Some(3.0),
-                    right_width: Some(3.0),
+                    left_width: Some(3.0.into()),
+                    right_width: Some(3.0.into()),
                     segments: vec![
                         SegmentFile::Line { length: 5.0 },
                         SegmentFile::Arc {

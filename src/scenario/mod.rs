@@ -6,9 +6,11 @@
 
 mod builtin;
 pub mod random;
+mod widths;
 mod xodr;
 
 pub use builtin::{builtin, builtin_names, BUILTINS};
+pub use widths::{road_widths, WidthSpec};
 pub use xodr::{parse_edges, parse_route, XodrRoad};
 
 use crate::error::{Error, Result};
@@ -72,7 +74,8 @@ pub struct VehicleSpec {
     pub max_curvature_rate: Option<f64>,
 }
 
-/// `[road]`: either a reference line of `segments` with constant widths, or a route
+/// `[road]`: either a reference line of `segments` with widths (numbers or `[s, width]`
+/// stations, see [`WidthSpec`]), or a route
 /// through an OpenDRIVE file (`xodr`, `route`, ...; see `scenario::xodr`).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -83,12 +86,12 @@ pub struct RoadSpec {
     /// Start heading, rad.
     #[serde(default)]
     pub heading: f64,
-    /// Reference line to left edge, m (segment roads).
+    /// Reference line to left edge, m (segment roads): a number or `[s, width]` stations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub left_width: Option<f64>,
-    /// Reference line to right edge, m (segment roads).
+    pub left_width: Option<WidthSpec>,
+    /// Reference line to right edge, m (segment roads): a number or `[s, width]` stations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub right_width: Option<f64>,
+    pub right_width: Option<WidthSpec>,
     /// The reference line's pieces (segment roads).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub segments: Vec<SegmentFile>,
@@ -308,24 +311,7 @@ impl Scenario {
         finite("road.start[0]", r.start[0])?;
         finite("road.start[1]", r.start[1])?;
         finite("road.heading", r.heading)?;
-        let widths = [
-            ("road.left_width", r.left_width),
-            ("road.right_width", r.right_width),
-        ];
-        for (field, w) in widths {
-            let Some(w) = w else {
-                return Err(Error::invalid(
-                    field,
-                    "missing (a road needs left_width, right_width and segments, or xodr and route)",
-                ));
-            };
-            if !w.is_finite() || w <= 0.0 {
-                return Err(Error::invalid(
-                    field,
-                    format!("must be a positive finite width, got {w}"),
-                ));
-            }
-        }
+        let widths = road_widths(r.left_width.as_ref(), r.right_width.as_ref())?;
         if r.segments.is_empty() {
             return Err(Error::invalid(
                 "road.segments",
@@ -353,7 +339,7 @@ impl Scenario {
                 }
             }
             // The road-aligned frame is defined only inside the centre of curvature.
-            let (lw, rw) = (r.left_width.unwrap_or(0.0), r.right_width.unwrap_or(0.0));
+            let (lw, rw) = widest_over(&widths, total, total + len);
             for k in [k0, k1] {
                 let inner = if k > 0.0 { lw } else { rw };
                 if k.abs() * inner >= 1.0 {
@@ -377,13 +363,7 @@ impl Scenario {
             ));
         }
         let line = ReferenceLine::new((r.start[0], r.start[1]), r.heading, &specs);
-        Ok(Road::new(
-            line,
-            Widths::Constant {
-                left: r.left_width.unwrap_or(0.0),
-                right: r.right_width.unwrap_or(0.0),
-            },
-        ))
+        Ok(Road::new(line, widths))
     }
 
     /// The optimal-control problem, with command-line overrides applied by the caller
@@ -513,18 +493,10 @@ impl Scenario {
             ));
         }
         // A road narrower than the vehicle (plus the margin on both sides) has no plan at
-        // all; say so before planning.
-        if let (Some(lw), Some(rw)) = (self.road.left_width, self.road.right_width) {
-            let total = lw + rw;
-            if total < vehicle.width + 2.0 * margin {
-                return Err(Error::invalid(
-                    "road.left_width + road.right_width",
-                    format!(
-                        "{lw} + {rw} = {total} m is narrower than vehicle.width {} m plus twice the margin {margin} m",
-                        vehicle.width
-                    ),
-                ));
-            }
+        // all; say so before planning. (OpenDRIVE routes may narrow where a lane ends; their
+        // widths are the file's, and such a route ends infeasible with a diagnosis.)
+        if self.road.xodr.is_none() {
+            narrowest_fits(&road.widths, vehicle.width, margin)?;
         }
         let mut obstacles = Vec::with_capacity(self.obstacles.len());
         for (j, ob) in self.obstacles.iter().enumerate() {
@@ -543,6 +515,47 @@ impl Scenario {
             kappa0: init.kappa,
             margin,
         })
+    }
+}
+
+/// Largest left and right widths over `[a, b]` (piecewise linear: at the ends or a station).
+fn widest_over(widths: &Widths, a: f64, b: f64) -> (f64, f64) {
+    let mut w = (
+        widths.left(a).max(widths.left(b)),
+        widths.right(a).max(widths.right(b)),
+    );
+    if let Widths::Table { s, left, right } = widths {
+        for j in (0..s.len()).filter(|&j| s[j] > a && s[j] < b) {
+            w = (w.0.max(left[j]), w.1.max(right[j]));
+        }
+    }
+    w
+}
+
+/// Errors when the road is anywhere narrower than the vehicle plus the margin on both sides.
+/// The total width is piecewise linear, so its minimum is at a station.
+fn narrowest_fits(widths: &Widths, vehicle_width: f64, margin: f64) -> Result<()> {
+    let need = vehicle_width + 2.0 * margin;
+    let narrow = |lw: f64, rw: f64, at: String| {
+        Error::invalid(
+            "road.left_width + road.right_width",
+            format!(
+                "{at}{lw} + {rw} = {} m is narrower than vehicle.width {vehicle_width} m plus twice the margin {margin} m",
+                lw + rw
+            ),
+        )
+    };
+    match widths {
+        Widths::Constant { left, right } if left + right < need => {
+            Err(narrow(*left, *right, String::new()))
+        }
+        Widths::Constant { .. } => Ok(()),
+        Widths::Table { s, left, right } => {
+            match (0..s.len()).find(|&j| left[j] + right[j] < need) {
+                Some(j) => Err(narrow(left[j], right[j], format!("at s = {} m, ", s[j]))),
+                None => Ok(()),
+            }
+        }
     }
 }
 

@@ -176,8 +176,8 @@ fn random_base(rng: &mut Rng, opts: &Options, widths: (f64, f64)) -> Scenario {
         road: RoadSpec {
             start: [rng.range(-100.0, 100.0), rng.range(-100.0, 100.0)],
             heading: rng.range(-std::f64::consts::PI, std::f64::consts::PI),
-            left_width: Some(widths.0),
-            right_width: Some(widths.1),
+            left_width: Some(widths.0.into()),
+            right_width: Some(widths.1.into()),
             segments,
             ..RoadSpec::default()
         },
@@ -262,8 +262,8 @@ fn try_feasible(rng: &mut Rng, opts: &Options) -> Option<Scenario> {
     if kmax * left.max(right) >= 0.8 {
         return None;
     }
-    sc.road.left_width = Some((left * 100.0).round() / 100.0);
-    sc.road.right_width = Some((right * 100.0).round() / 100.0);
+    sc.road.left_width = Some(((left * 100.0).round() / 100.0).into());
+    sc.road.right_width = Some(((right * 100.0).round() / 100.0).into());
     let road = sc.road().ok()?;
     let length = road.length();
     // Obstacles in the room the known plan leaves beside it.
@@ -286,9 +286,9 @@ fn try_feasible(rng: &mut Rng, opts: &Options) -> Option<Scenario> {
         }
         let gap = rng.range(0.6, 1.2);
         let (e0, e1) = if rng.chance(0.5) {
-            (hi + gap, sc.road.left_width.unwrap_or(0.0) - 0.05)
+            (hi + gap, road.left_width(0.0) - 0.05)
         } else {
-            (-sc.road.right_width.unwrap_or(0.0) + 0.05, lo - gap)
+            (-road.right_width(0.0) + 0.05, lo - gap)
         };
         if e1 - e0 < 0.3 {
             continue;
@@ -335,11 +335,8 @@ pub fn arbitrary(seed: u64, opts: &Options) -> Option<Scenario> {
         for _ in 0..rng.index(opts.max_obstacles + 1) {
             let half = rng.range(0.3, 3.0);
             let s = rng.range(half, (length - half).max(half));
-            let e0 = rng.range(
-                -sc.road.right_width.unwrap_or(0.0),
-                sc.road.left_width.unwrap_or(0.0),
-            );
-            let e1 = (e0 + rng.range(0.3, 4.0)).min(sc.road.left_width.unwrap_or(0.0) + 1.0);
+            let e0 = rng.range(-road.right_width(0.0), road.left_width(0.0));
+            let e1 = (e0 + rng.range(0.3, 4.0)).min(road.left_width(0.0) + 1.0);
             sc.obstacles.push(ObstacleSpec {
                 polygon: box_polygon(&road, s - half, s + half, e0, e1),
                 pass: None,
