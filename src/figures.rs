@@ -171,7 +171,7 @@ pub fn plan_figure(title: &str, problem: &Problem, o: &Outcome) -> MapFigure {
     ));
     map.add_subtitle(&format!(
         "max left {:.2} m, max right {:.2} m, a_L - a_R = {:.1} m² (s-e plane), min clearance {:.2} m",
-        m.max_left, m.max_right, m.area_left_minus_right, m.min_clearance
+        m.max_left, m.max_right, m.area_left_minus_right, o.check.min_clearance
     ));
     let s_a = (problem.s0 - v.overall_length() - 2.0).min(0.0);
     let s_b =

@@ -5,6 +5,7 @@ use crate::metrics::BodyMetrics;
 use crate::ocp::Problem;
 use crate::pipeline::{Diagnosis, Outcome};
 use crate::plan::{Plan, PlanSample};
+use crate::scenario::{PlannerSpec, VehicleSpec};
 use crate::sqp::IterationLog;
 use crate::vehicle::Pose;
 use serde::Serialize;
@@ -135,7 +136,8 @@ pub struct Report {
     pub area_left_ground: f64,
     /// Metrics.
     pub area_right_ground: f64,
-    /// Metrics.
+    /// Smallest distance from a body to a road edge (along the road normal) or an obstacle
+    /// over the motion, m (the check's attained minimum, see `verify::CheckReport`).
     pub min_clearance: f64,
     /// Smallest distance to a road edge.
     pub min_clearance_road: f64,
@@ -164,6 +166,69 @@ pub struct Report {
     pub diagnosis: Vec<Diagnosis>,
     /// SQP log.
     pub iterations: Vec<IterationLog>,
+    /// What produced the plan (`tractrix_version`, `vehicle`, `road_source`, `settings`);
+    /// set by [`Report::with_provenance`].
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
+}
+
+/// Where a plan came from: enough to reproduce it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Provenance {
+    /// The tractrix version that planned it.
+    pub tractrix_version: String,
+    /// Every vehicle parameter (the scenario schema's `[vehicle]` table, no preset).
+    pub vehicle: VehicleSpec,
+    /// The road's source.
+    pub road_source: RoadSource,
+    /// The planner settings.
+    pub settings: RunSettings,
+}
+
+/// The source of a plan's road.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum RoadSource {
+    /// A built-in scenario (`tractrix scenarios list`).
+    Builtin {
+        /// Its name.
+        name: String,
+    },
+    /// A reference line of segments in a scenario file.
+    Segments {
+        /// The scenario file.
+        scenario_file: String,
+    },
+    /// A route through an OpenDRIVE file.
+    Opendrive {
+        /// The `.xodr` file (absolute).
+        file: String,
+        /// The route, as in `road.route`.
+        route: Vec<String>,
+        /// The drivable area (`lane`, `carriageway`, `road`).
+        edges: String,
+        /// Road s where the route starts, m.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        start_s: Option<f64>,
+        /// Route length, m.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        length: Option<f64>,
+        /// The scenario file naming the route (none for `--xodr`).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        scenario_file: Option<String>,
+    },
+}
+
+/// The planner settings of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSettings {
+    /// The scenario's `[planner]` table after command-line overrides.
+    pub planner: PlannerSpec,
+    /// The QP backend (`riccati`, `clarabel`).
+    pub qp_backend: String,
+    /// The SQP settings: `default` (this version's defaults, the only ones the command line
+    /// uses).
+    pub sqp: String,
 }
 
 /// One obstacle in the report.
@@ -194,6 +259,8 @@ pub struct CheckSummary {
     pub max_position_error: f64,
     /// Largest re-integration heading error, rad.
     pub max_heading_error: f64,
+    /// Smallest clearance the check proved (a lower bound of `min_clearance`), m.
+    pub min_clearance_proved: f64,
     /// Failed stretches, human-readable.
     pub failures: Vec<String>,
 }
@@ -222,12 +289,14 @@ impl Report {
             area_left_minus_right: m.area_left_minus_right,
             area_left_ground: m.area_left_ground,
             area_right_ground: m.area_right_ground,
-            min_clearance: m.min_clearance,
-            min_clearance_road: m.min_clearance_road,
-            min_clearance_obstacle: m
+            // Over the motion, from the check (the metrics measure at the samples only).
+            min_clearance: o.check.min_clearance,
+            min_clearance_road: o.check.min_clearance_road,
+            min_clearance_obstacle: o
+                .check
                 .min_clearance_obstacle
                 .is_finite()
-                .then_some(m.min_clearance_obstacle),
+                .then_some(o.check.min_clearance_obstacle),
             max_swept_width: m.max_swept_width,
             n_samples: o.plan.samples.len(),
             ds: problem.ds,
@@ -253,11 +322,19 @@ impl Report {
                 ok: o.check.ok,
                 max_position_error: o.check.max_position_error,
                 max_heading_error: o.check.max_heading_error,
+                min_clearance_proved: o.check.min_clearance_proved,
                 failures: o.check.summary(),
             },
             diagnosis: o.diagnosis.clone(),
             iterations: o.solution.history.clone(),
+            provenance: None,
         }
+    }
+
+    /// The report with what produced the plan.
+    pub fn with_provenance(mut self, provenance: Provenance) -> Report {
+        self.provenance = Some(provenance);
+        self
     }
 
     /// Pretty JSON (non-finite numbers become null, as JSON has no infinity).

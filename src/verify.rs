@@ -27,6 +27,11 @@
 //!   [`BISECTION_BUDGET_PER_INTERVAL`] poses per interval; what is still not proved safe is
 //!   reported, with the shortfall as its amount. A plan whose clearance is below the motion
 //!   bound is therefore rejected even if it may touch nothing: the check is conservative.
+//! - **Smallest clearance** (`min_clearance`, the value `report.json` gives too): the
+//!   attained minimum over the motion — at the rows, refined along the rectangle edges by
+//!   golden-section search, and between the rows around every sampled local minimum near
+//!   the smallest (golden section over the distance driven). The proof above only needs a
+//!   lower bound, which is reported apart as `min_clearance_proved`.
 //! - **Inputs**: `|kappa| <= max_curvature` and `|kappa_i - kappa_{i-1}| <= rate * ds`, and
 //!   evenly spaced rows.
 
@@ -63,6 +68,17 @@ const MAX_EDGE_DEPTH: u32 = 12;
 /// any hint (distance along the body vs. along the road), smaller than the gap between the
 /// passes of a self-overlapping road.
 const MAX_TRAVEL: f64 = 15.0;
+/// Sampled local minima of a clearance within this much of the smallest refined value are
+/// refined between the rows for `CheckReport::min_clearance`, m: more than the dip between
+/// two rows of a drivable plan (of order `ds^2 / 8` times the clearance's curvature along
+/// the distance driven, well under a centimetre at `ds <= 0.5` m).
+pub const REFINE_WINDOW: f64 = 0.01;
+/// Golden-section steps between two rows (the bracket shrinks to 1e-4 of the interval).
+const TIME_ITERATIONS: usize = 20;
+/// Golden-section steps along a rectangle edge around its sampled minimum.
+const EDGE_ITERATIONS: usize = 20;
+/// Samples either side of the nearest point searched between two rows.
+const FOCUS_SAMPLES: f64 = 4.0;
 /// Beyond this bounding-box distance an obstacle is not measured exactly, m (the box distance
 /// is a lower bound of the true one).
 const FAR: f64 = 5.0;
@@ -95,9 +111,18 @@ pub struct CheckReport {
     pub max_position_error: f64,
     /// Largest heading difference, rad.
     pub max_heading_error: f64,
-    /// Smallest proved clearance of a body to a road edge or obstacle over all instants
-    /// tested, m (negative: overlap).
+    /// Smallest clearance of a body to a road edge or obstacle over the motion, m
+    /// (negative: overlap): the attained minimum at the rows and, around every sampled local
+    /// minimum near the smallest, between them (see [`REFINE_WINDOW`]). Road edges are
+    /// measured along the road normal (`width(s) - e`), obstacles by polygon distance.
     pub min_clearance: f64,
+    /// The same over road edges only, m.
+    pub min_clearance_road: f64,
+    /// The same over obstacles only, m (infinite without obstacles).
+    pub min_clearance_obstacle: f64,
+    /// Smallest clearance the check proved (a lower bound of `min_clearance` from the
+    /// interval bounds along the edges and between instants), m.
+    pub min_clearance_proved: f64,
     /// Vehicle poses tested (samples and poses between them).
     pub instants: usize,
     /// Every failure, in order of `s`.
@@ -255,6 +280,9 @@ pub fn check_problem(problem: &Problem, plan: &Plan) -> CheckReport {
 pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan) -> CheckReport {
     let mut rep = CheckReport {
         min_clearance: f64::INFINITY,
+        min_clearance_road: f64::INFINITY,
+        min_clearance_obstacle: f64::INFINITY,
+        min_clearance_proved: f64::INFINITY,
         ..CheckReport::default()
     };
     let samples = &plan.samples;
@@ -315,6 +343,8 @@ pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan
     };
     compare_row(&mut rep, &ctx, &car, first);
     let mut inst_a = ctx.instant(&mut rep, first.s, first.tractor, first.trailer, false);
+    let mut stretches = Vec::with_capacity(samples.len() - 1);
+    let mut attained = Vec::with_capacity(samples.len());
     let rate = vehicle.max_curvature_rate * ds;
     for (i, smp) in samples.iter().enumerate() {
         let k = smp.kappa;
@@ -349,9 +379,12 @@ pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan
             l_total: l,
         };
         ctx.certify(&mut rep, &seg, (0.0, &inst_a), (l, &inst_b), 0, None);
-        inst_a = inst_b;
+        attained.push(std::mem::replace(&mut inst_a, inst_b).attained);
+        stretches.push(seg);
         car = next;
     }
+    attained.push(inst_a.attained);
+    ctx.min_clearance(&mut rep, &stretches, &attained);
     rep.failures.sort_by(|a, b| a.s.total_cmp(&b.s));
     rep.ok = rep.failures.is_empty();
     rep
@@ -435,9 +468,12 @@ struct Stretch {
 }
 
 /// Clearances of both bodies at one instant: `[body][constraint]`, constraint 0 = left road
-/// edge, 1 = right road edge, 2 + j = obstacle j. Proved lower bounds (negative: violated).
+/// edge, 1 = right road edge, 2 + j = obstacle j (negative: violated).
 struct Instant {
+    /// Proved lower bounds.
     clear: [Vec<f64>; 2],
+    /// Attained values (the smallest sampled clearance along the edges; obstacle distances).
+    attained: [Vec<f64>; 2],
 }
 
 /// Road and vehicle data the checks need, computed once.
@@ -601,6 +637,7 @@ impl<'a> Ctx<'a> {
         let v = self.vehicle;
         let nc = self.n_constraints();
         let mut clear = [vec![f64::INFINITY; nc], vec![f64::INFINITY; nc]];
+        let mut attained = clear.clone();
         for (bi, body) in BODIES.iter().enumerate() {
             let (pose, hint) = match body {
                 Body::Tractor => (tractor, s),
@@ -639,6 +676,7 @@ impl<'a> Ctx<'a> {
                     push_failure(rep, name, body.name(), s, -acc.lb[side], between);
                 }
                 clear[bi][side] = acc.lb[side].min(worst);
+                attained[bi][side] = worst;
             }
             // Obstacles.
             let rect = Polygon::new(
@@ -670,12 +708,13 @@ impl<'a> Ctx<'a> {
                     Euclidean.distance(&rect, poly)
                 };
                 clear[bi][2 + j] = c;
+                attained[bi][2 + j] = c;
             }
         }
         for c in clear.iter().flatten() {
-            rep.min_clearance = rep.min_clearance.min(*c);
+            rep.min_clearance_proved = rep.min_clearance_proved.min(*c);
         }
-        Instant { clear }
+        Instant { clear, attained }
     }
 
     /// Bounds the motion between two instants of one interval (rear-axle distances `la`,
@@ -833,6 +872,186 @@ impl<'a> Ctx<'a> {
         }
     }
 
+    /// The attained minimum clearance over the motion (`CheckReport::min_clearance`): the
+    /// rows' values, refined at and between the rows around every sampled local minimum of a
+    /// (body, constraint) pair that lies within [`REFINE_WINDOW`] of the smallest row value.
+    /// Between two rows the clearance of a pair is a smooth function of the distance driven
+    /// (its dip below the rows' values is of order `ds^2`), so a golden-section search on
+    /// each neighbouring interval finds it; along a rectangle edge the same search refines
+    /// the sampled minimum.
+    fn min_clearance(&self, rep: &mut CheckReport, stretches: &[Stretch], rows: &[[Vec<f64>; 2]]) {
+        let nc = self.n_constraints();
+        let smallest = rows
+            .iter()
+            .flat_map(|r| r.iter().flatten())
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        let mut best = vec![f64::INFINITY; nc];
+        for r in rows {
+            for bi in 0..2 {
+                for c in 0..nc {
+                    best[c] = best[c].min(r[bi][c]);
+                }
+            }
+        }
+        // Candidates: sampled local minima of each (body, constraint) pair near the smallest,
+        // refined from the lowest up while they can still beat the refined minimum.
+        let mut candidates: Vec<(f64, usize, usize, usize)> = Vec::new();
+        for bi in 0..2 {
+            for c in 0..nc {
+                for i in local_minima(rows.len(), |i| rows[i][bi][c]) {
+                    let v = rows[i][bi][c];
+                    if v <= smallest + REFINE_WINDOW {
+                        candidates.push((v, bi, c, i));
+                    }
+                }
+            }
+        }
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut overall = smallest;
+        for (v_row, bi, c, i) in candidates {
+            if v_row > overall + REFINE_WINDOW {
+                break;
+            }
+            let body = BODIES[bi];
+            let (mut v, focus) = self.exact_clearance(stretches, i, 0.0, body, c, None);
+            for j in [i.wrapping_sub(1), i] {
+                if let Some(seg) = stretches.get(j) {
+                    let f = |u: f64| {
+                        self.exact_clearance(stretches, j, u * seg.l_total, body, c, focus)
+                            .0
+                    };
+                    v = v.min(golden_min_n(&f, 0.0, 1.0, TIME_ITERATIONS));
+                }
+            }
+            best[c] = best[c].min(v);
+            overall = overall.min(v);
+        }
+        rep.min_clearance_road = best[0].min(best[1]);
+        rep.min_clearance_obstacle = best[2..].iter().cloned().fold(f64::INFINITY, f64::min);
+        rep.min_clearance = rep.min_clearance_road.min(rep.min_clearance_obstacle);
+    }
+
+    /// Clearance of `body` to constraint `c` after driving `l` into stretch `j` (the last
+    /// row when `j` is past the end), refined along the rectangle's edges, with where on the
+    /// outline it is attained (road edges: rectangle edge and parameter). With a `focus` only
+    /// the corners of that rectangle edge and a few samples either side of the parameter are
+    /// searched: between two rows the nearest point moves little along the outline.
+    fn exact_clearance(
+        &self,
+        stretches: &[Stretch],
+        j: usize,
+        l: f64,
+        body: Body,
+        c: usize,
+        focus: Option<(usize, f64)>,
+    ) -> (f64, Option<(usize, f64)>) {
+        let v = self.vehicle;
+        let (car, s) = match stretches.get(j) {
+            Some(seg) => {
+                let steps = ((200.0 * l / seg.l_total.max(1e-12)).ceil() as usize).clamp(4, 200);
+                let s = seg.s0 + seg.ds * l / seg.l_total.max(1e-12);
+                (seg.car.drive(v, seg.kappa, l, steps), s)
+            }
+            None => {
+                let Some(seg) = stretches.last() else {
+                    return (f64::INFINITY, None);
+                };
+                (
+                    seg.car.drive(v, seg.kappa, seg.l_total, 200),
+                    seg.s0 + seg.ds,
+                )
+            }
+        };
+        let (tractor, trailer) = car.poses(v);
+        let (pose, hint, (r, f)) = match body {
+            Body::Tractor => (
+                tractor,
+                s,
+                (-v.rear_overhang, v.wheelbase + v.front_overhang),
+            ),
+            Body::Trailer => (
+                trailer,
+                s + v.hitch_offset - v.trailer_length,
+                (-v.trailer_rear_overhang, v.trailer_length),
+            ),
+        };
+        let h = 0.5 * v.width;
+        let along = [r, f, f, r];
+        let corners = [
+            pose_point(&pose, r, -h),
+            pose_point(&pose, f, -h),
+            pose_point(&pose, f, h),
+            pose_point(&pose, r, h),
+        ];
+        if c >= 2 {
+            let poly = &self.polys[c - 2];
+            let rect = Polygon::new(
+                LineString::from(corners.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+                vec![],
+            );
+            let d = if rect.intersects(poly) {
+                -if self.convex[c - 2] {
+                    sat_depth(&corners, poly)
+                } else {
+                    vertex_depth(&corners, poly)
+                }
+            } else {
+                Euclidean.distance(&rect, poly)
+            };
+            return (d, None);
+        }
+        // The sampled minimum over the outline, then a golden-section search around it on
+        // its edge.
+        let at = |e: usize, t: f64| {
+            let (p, q) = (corners[e], corners[(e + 1) % 4]);
+            [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]
+        };
+        // (value, edge, t, foot-point hint, sample step)
+        let mut low = (f64::INFINITY, 0, 0.0, hint, 1.0);
+        for e in 0..4 {
+            if focus.is_some_and(|(fe, _)| fe != e) {
+                continue;
+            }
+            let (p, q) = (corners[e], corners[(e + 1) % 4]);
+            let (hp, hq) = (hint + along[e], hint + along[(e + 1) % 4]);
+            let len = (q[0] - p[0]).hypot(q[1] - p[1]);
+            let m = if len.is_finite() {
+                ((len / EDGE_SPACING).ceil() as usize).clamp(1, 100_000)
+            } else {
+                1
+            };
+            let near = |jj: usize| match focus {
+                None => true,
+                Some((_, t0)) => {
+                    jj == 0 || jj == m || (jj as f64 - t0 * m as f64).abs() <= FOCUS_SAMPLES
+                }
+            };
+            for jj in (0..=m).filter(|&jj| near(jj)) {
+                let t = jj as f64 / m as f64;
+                let guess = hp + (hq - hp) * t;
+                let smp = self.edge_sample(at(e, t), t, guess);
+                let f = smp.f[c];
+                let foot = if smp.s.is_finite() { smp.s } else { guess };
+                if f < low.0 || f.is_nan() {
+                    low = (f, e, t, foot, 1.0 / m as f64);
+                }
+            }
+        }
+        let (v, e, t0, hs, step) = low;
+        if !v.is_finite() {
+            return (v, None);
+        }
+        let g = |t: f64| self.edge_sample(at(e, t), t, hs).f[c];
+        let refined = golden_min_n(
+            &g,
+            (t0 - step).max(0.0),
+            (t0 + step).min(1.0),
+            EDGE_ITERATIONS,
+        );
+        (v.min(refined), Some((e, t0)))
+    }
+
     /// Lipschitz constant of the widths along the straight piece of length `h` between two
     /// edge samples with foot points `sa` and `sb`: the foot points of the piece stay within
     /// `h / d_min` of both, so only the width-table pieces over that range count (a ramp of
@@ -968,6 +1187,16 @@ fn push_failure(
     });
 }
 
+/// Indices of the local minima of `f` over `0..n` (plateaus give each index).
+fn local_minima(n: usize, f: impl Fn(usize) -> f64) -> Vec<usize> {
+    (0..n)
+        .filter(|&i| {
+            let v = f(i);
+            (i == 0 || v <= f(i - 1)) && (i + 1 == n || v <= f(i + 1))
+        })
+        .collect()
+}
+
 /// Smallest value on `[0, h]` of any function with end values `f0`, `f1` and
 /// `|f''| <= k`: the minimum of `f0 + m u - k/2 u (h - u)` with `m = (f1 - f0) / h`.
 fn interval_lower_bound(f0: f64, f1: f64, h: f64, k: f64) -> f64 {
@@ -981,13 +1210,19 @@ fn interval_lower_bound(f0: f64, f1: f64, h: f64, k: f64) -> f64 {
 }
 
 /// Golden-section minimum of `f` on `[lo, hi]`.
-fn golden_min(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+fn golden_min(f: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    golden_min_n(f, lo, hi, 40)
+}
+
+/// Golden-section minimum of `f` on `[lo, hi]` in `iterations` steps (the bracket shrinks
+/// by 0.618 per step).
+fn golden_min_n(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64, iterations: usize) -> f64 {
     let g = 0.618_033_988_749_895;
     let mut x1 = hi - g * (hi - lo);
     let mut x2 = lo + g * (hi - lo);
     let (mut f1, mut f2) = (f(x1), f(x2));
     let mut best = f1.min(f2);
-    for _ in 0..40 {
+    for _ in 0..iterations {
         if f1 > f2 {
             lo = x1;
             x1 = x2;

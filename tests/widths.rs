@@ -200,16 +200,16 @@ fn corner_widening_plans_and_is_checked_against_the_widened_edges() {
     );
 
     // The checker uses exactly these edges: moving every station inwards by a little less
-    // than the clearance it proves keeps the plan valid; by a little more than the clearance
-    // attained at a sample makes it fail there.
+    // than the clearance it proves keeps the plan valid; by a little more than the smallest
+    // clearance over the motion makes it fail.
     let rep = verify::check_problem(&problem, &out.plan);
     assert!(rep.ok);
-    let proved = rep.min_clearance;
+    let (proved, least) = (rep.min_clearance_proved, rep.min_clearance);
     assert!(
-        proved > 0.0 && proved <= lateral + 1e-9,
-        "{proved} vs {lateral}"
+        0.0 < proved && proved <= least && least <= lateral + 1e-9,
+        "proved {proved}, over the motion {least}, at the samples {lateral}"
     );
-    for (delta, ok) in [(proved - 0.002, true), (lateral + 0.002, false)] {
+    for (delta, ok) in [(proved - 0.002, true), (least + 0.002, false)] {
         let shift = |st: &[(f64, f64)]| {
             format!(
                 "[{}]",

@@ -1,16 +1,19 @@
 //! `tractrix check SCENARIO PLAN.csv`.
 
+use super::plan::{PLAN_FILE, RESOLVED_SCENARIO_FILE, SCENARIO_FILE, VIOLATING_PLAN_FILE};
 use super::ScenarioArgs;
-use anyhow::{bail, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use std::io::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use tractrix::output::{read_path_csv, PATH_HEADER};
 use tractrix::verify;
 
 #[derive(Args, Clone, Debug)]
 pub struct CheckArgs {
-    /// `SCENARIO.toml PLAN.csv`, or just `PLAN.csv` with `--builtin`.
+    /// `SCENARIO.toml PLAN.csv`, or just `PLAN.csv` with `--builtin`, or the output
+    /// directory of `tractrix plan` (its scenario.resolved.toml or scenario.toml and its
+    /// path.csv or violating_path.csv).
     #[arg(num_args = 1..=2, required = true)]
     pub files: Vec<PathBuf>,
     /// A built-in scenario instead of a file.
@@ -26,12 +29,37 @@ fn say(line: &str) {
     let _ = writeln!(std::io::stdout(), "{line}");
 }
 
+/// The scenario and plan files of a plan directory: the resolved scenario when there is one
+/// (a map source, checked without the map), the valid plan before the violating one.
+fn plan_directory(dir: &Path) -> Result<(PathBuf, PathBuf)> {
+    let first = |names: &[&str]| names.iter().map(|n| dir.join(n)).find(|p| p.is_file());
+    let scenario = first(&[RESOLVED_SCENARIO_FILE, SCENARIO_FILE]).ok_or_else(|| {
+        anyhow!(
+            "{}: no {SCENARIO_FILE} in this directory (written by `tractrix plan --out DIR`)",
+            dir.display()
+        )
+    })?;
+    let plan = first(&[PLAN_FILE, VIOLATING_PLAN_FILE]).ok_or_else(|| {
+        anyhow!(
+            "{}: no {PLAN_FILE} or {VIOLATING_PLAN_FILE} in this directory",
+            dir.display()
+        )
+    })?;
+    Ok((scenario, plan))
+}
+
 pub fn run(args: &CheckArgs) -> Result<i32> {
     let (scenario_file, plan_file) = match (args.files.as_slice(), &args.builtin) {
+        ([dir], None) if dir.is_dir() => {
+            let (sc, plan) = plan_directory(dir)?;
+            (Some(sc), plan)
+        }
         ([plan], Some(_)) => (None, plan.clone()),
         ([sc, plan], None) => (Some(sc.clone()), plan.clone()),
         (_, Some(_)) => bail!("with --builtin give only the plan file"),
-        (_, None) => bail!("give the scenario file and the plan file (or --builtin NAME PLAN.csv)"),
+        (_, None) => bail!(
+            "give the scenario file and the plan file (or --builtin NAME PLAN.csv, or a plan directory)"
+        ),
     };
     let sargs = ScenarioArgs {
         scenario: scenario_file,
@@ -65,12 +93,13 @@ pub fn run(args: &CheckArgs) -> Result<i32> {
         say(&text);
     } else {
         say(&format!(
-            "{name}: {} rows, {} poses tested; re-integration error {:.2e} m, {:.2e} rad; min clearance {:.3} m",
+            "{name}: {} rows, {} poses tested; re-integration error {:.2e} m, {:.2e} rad; min clearance {:.3} m (proved >= {:.3} m)",
             plan.samples.len(),
             rep.instants,
             rep.max_position_error,
             rep.max_heading_error,
-            rep.min_clearance
+            rep.min_clearance,
+            rep.min_clearance_proved
         ));
         if rep.ok {
             say("OK: kinematics, road edges, obstacles, curvature and rate limits all hold");

@@ -1,17 +1,88 @@
 //! `tractrix plan`.
 
-use super::{write, PlanArgs, EXIT_NOT_OPTIMAL};
+use super::{write, PlanArgs, ScenarioArgs, EXIT_NOT_OPTIMAL};
 use anyhow::{Context, Result};
 use std::io::Write as _;
+use std::path::Path;
 use tractrix::figures::{plan_figure, profiles_figure};
-use tractrix::output::{path_csv, Report};
+use tractrix::output::{path_csv, Provenance, Report, RoadSource, RunSettings};
 use tractrix::pipeline;
+use tractrix::qp::QpChoice;
+use tractrix::scenario::Scenario;
 use tractrix::sqp::Settings;
 
 /// The plan of a verified run.
 pub const PLAN_FILE: &str = "path.csv";
 /// The least-violation plan of a run that found no valid plan (`--allow-violation`).
 pub const VIOLATING_PLAN_FILE: &str = "violating_path.csv";
+/// The scenario exactly as planned (file paths absolute).
+pub const SCENARIO_FILE: &str = "scenario.toml";
+/// For a map source: the same scenario in the plain schema (segments, width stations).
+pub const RESOLVED_SCENARIO_FILE: &str = "scenario.resolved.toml";
+
+/// What produced a plan, for `report.json`.
+pub fn provenance(args: &ScenarioArgs, sc: &Scenario, qp: QpChoice) -> Result<Provenance> {
+    let absolute = |p: &Path| {
+        std::fs::canonicalize(p)
+            .unwrap_or_else(|_| p.to_path_buf())
+            .display()
+            .to_string()
+    };
+    let road_source = match (
+        &sc.with_absolute_paths().road,
+        &args.builtin,
+        &args.scenario,
+    ) {
+        (r, _, file) if r.xodr.is_some() => RoadSource::Opendrive {
+            file: r.xodr.clone().unwrap_or_default(),
+            route: r.route.clone().unwrap_or_default(),
+            edges: r.edges.clone().unwrap_or_else(|| "carriageway".into()),
+            start_s: r.start_s,
+            length: r.length,
+            scenario_file: file.as_deref().map(absolute),
+        },
+        (_, Some(name), _) => RoadSource::Builtin { name: name.clone() },
+        (_, None, Some(file)) => RoadSource::Segments {
+            scenario_file: absolute(file),
+        },
+        (_, None, None) => RoadSource::Builtin {
+            name: "paper-uturn".into(),
+        },
+    };
+    Ok(Provenance {
+        tractrix_version: env!("CARGO_PKG_VERSION").to_string(),
+        vehicle: (&sc.vehicle()?).into(),
+        road_source,
+        settings: RunSettings {
+            planner: sc.planner.clone(),
+            qp_backend: qp.name().to_string(),
+            sqp: "default".into(),
+        },
+    })
+}
+
+/// Writes `scenario.toml` and, for a map source, `scenario.resolved.toml` into `dir`
+/// (removing a stale resolved file otherwise).
+pub fn write_scenarios(dir: &Path, name: &str, sc: &Scenario) -> Result<()> {
+    let mut plain = sc.with_absolute_paths();
+    plain.name.get_or_insert_with(|| name.to_string());
+    write(&dir.join(SCENARIO_FILE), &plain.to_toml())?;
+    let resolved_path = dir.join(RESOLVED_SCENARIO_FILE);
+    if sc.is_map_source() {
+        let mut resolved = sc.resolved()?;
+        resolved.name.get_or_insert_with(|| name.to_string());
+        let text = format!(
+            "# {name}: the road of\n#   {}\n# in the plain schema (reference line as segments, widths as stations);\n# `tractrix check` re-checks the plan against it without reading the map.\n{}",
+            plain.road.xodr.as_deref().unwrap_or("a map file"),
+            resolved.to_toml()
+        );
+        write(&resolved_path, &text)?;
+    } else if resolved_path.exists() {
+        std::fs::remove_file(&resolved_path)
+            .with_context(|| format!("cannot remove the stale {}", resolved_path.display()))?;
+    }
+    Ok(())
+}
 
 /// Prints a line; a closed stdout (`| head`) is not an error worth a panic.
 fn say(line: &str) {
@@ -25,11 +96,16 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
             println!("{line}");
         }
     }
-    let qp = tractrix::qp::QpChoice::parse(&args.qp)
+    let qp = QpChoice::parse(&args.qp)
         .ok_or_else(|| anyhow::anyhow!("--qp: unknown backend \"{}\"", args.qp))?;
     let outcome = pipeline::run_qp(&problem, &Settings::default(), qp);
-    let report = Report::new(&name, &problem, &outcome);
+    let report = Report::new(&name, &problem, &outcome).with_provenance(provenance(
+        &args.scenario,
+        &scenario,
+        qp,
+    )?);
     let dir = &args.out;
+    write_scenarios(dir, &name, &scenario)?;
     // Only a plan that passed the independent check is written as path.csv. A plan that
     // violates a constraint is written only on request, under a name that cannot be mistaken
     // for a valid plan, and the report says so.
@@ -92,8 +168,8 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         ));
         let m = &outcome.metrics;
         say(&format!(
-            "max left {:.2} m, max right {:.2} m, a_L - a_R {:.1} m^2, min clearance {:.2} m",
-            m.max_left, m.max_right, m.area_left_minus_right, m.min_clearance
+            "max left {:.2} m, max right {:.2} m, a_L - a_R {:.1} m^2, min clearance {:.3} m",
+            m.max_left, m.max_right, m.area_left_minus_right, outcome.check.min_clearance
         ));
         for d in &outcome.diagnosis {
             say(&format!(
@@ -112,8 +188,13 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         }
         match plan_file {
             Some(PLAN_FILE) => say(&format!(
-                "wrote {}/{{path.csv, report.json, plan.svg, profiles.svg}}",
-                dir.display()
+                "wrote {}/{{path.csv, report.json, plan.svg, profiles.svg, {SCENARIO_FILE}{}}}",
+                dir.display(),
+                if scenario.is_map_source() {
+                    format!(", {RESOLVED_SCENARIO_FILE}")
+                } else {
+                    String::new()
+                }
             )),
             Some(f) => say(&format!(
                 "WARNING: {}/{f} VIOLATES the constraints above (least-violation plan, --allow-violation); also wrote report.json, plan.svg, profiles.svg",

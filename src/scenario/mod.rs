@@ -6,6 +6,7 @@
 
 mod builtin;
 pub mod random;
+mod resolved;
 mod widths;
 mod xodr;
 
@@ -240,9 +241,12 @@ impl Scenario {
         Ok(sc)
     }
 
-    /// TOML text of the scenario.
+    /// TOML text of the scenario: arrays inline, long ones one element per line.
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).unwrap_or_else(|e| format!("# could not serialise: {e}\n"))
+        match toml::to_string(self) {
+            Ok(text) => text.lines().map(|l| break_long_array(l) + "\n").collect(),
+            Err(e) => format!("# could not serialise: {e}\n"),
+        }
     }
 
     /// The vehicle after preset and overrides, validated.
@@ -557,6 +561,39 @@ fn narrowest_fits(widths: &Widths, vehicle_width: f64, margin: f64) -> Result<()
             }
         }
     }
+}
+
+/// `key = [a, b, ...]` longer than a line: one top-level element per line.
+fn break_long_array(line: &str) -> String {
+    const WIDTH: usize = 100;
+    let Some((key, value)) = line.split_once(" = [") else {
+        return line.to_string();
+    };
+    if line.len() <= WIDTH || !value.ends_with(']') || key.contains('"') {
+        return line.to_string();
+    }
+    let inner = &value[..value.len() - 1];
+    let mut items = Vec::new();
+    let (mut depth, mut quoted, mut start) = (0i32, false, 0);
+    for (k, ch) in inner.char_indices() {
+        match ch {
+            '"' => quoted = !quoted,
+            '[' | '{' if !quoted => depth += 1,
+            ']' | '}' if !quoted => depth -= 1,
+            ',' if !quoted && depth == 0 => {
+                items.push(inner[start..k].trim());
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    items.push(inner[start..].trim());
+    let mut out = format!("{key} = [\n");
+    for item in items.iter().filter(|s| !s.is_empty()) {
+        out.push_str(&format!("    {item},\n"));
+    }
+    out.push(']');
+    out
 }
 
 fn finite(field: &str, x: f64) -> Result<()> {

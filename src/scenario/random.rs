@@ -311,7 +311,7 @@ fn certified(sc: &Scenario, plan: &Plan) -> bool {
         return false;
     };
     let rep = verify::check_problem(&pb, plan);
-    rep.ok && rep.min_clearance >= CERTIFIED_CLEARANCE
+    rep.ok && rep.min_clearance_proved >= CERTIFIED_CLEARANCE
 }
 
 /// A scenario with random widths and obstacles anywhere on the road; it may have no plan.
