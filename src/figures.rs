@@ -141,57 +141,207 @@ pub fn envelope_polygons(
 pub const TRACTOR: Color = palette::BLUE;
 /// Colour of the trailer in all figures.
 pub const TRAILER: Color = palette::ORANGE;
+/// Colour of violated constraints in all figures.
+pub const VIOLATION: Color = Color::rgb(204, 0, 0);
+
+/// The units of the vehicle as the figures draw them: body, name, colour. The one place
+/// figures know the vehicle's layout.
+pub const UNITS: [(Body, &str, Color); 2] = [
+    (Body::Tractor, "Tractor", TRACTOR),
+    (Body::Trailer, "Trailer", TRAILER),
+];
+
+/// Options of the plan figure.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlanFigureOptions {
+    /// Arc lengths at which to draw the road width as a dimension line.
+    pub dimensions: Vec<f64>,
+}
+
+/// The subtitle lines of a plan figure: what was planned and what came out (results only,
+/// no timings, so that a figure changes only when the plan does).
+pub fn plan_subtitles(problem: &Problem, o: &Outcome) -> [String; 2] {
+    let m = &o.metrics;
+    [
+        format!(
+            "{} ({}{}), ds = {} m, N = {}: status {}, {}",
+            problem.objective.name(),
+            problem.objective.alias(),
+            if problem.objective == crate::ocp::Objective::WeightedCentering {
+                format!(", K = {}", problem.k)
+            } else {
+                String::new()
+            },
+            problem.ds,
+            problem.n,
+            o.status,
+            if o.verified {
+                "verified"
+            } else {
+                "NOT verified"
+            },
+        ),
+        format!(
+            "max left {:.2} m, max right {:.2} m, a_L - a_R = {:.1} m² (s-e plane), min clearance {:.3} m",
+            m.max_left, m.max_right, m.area_left_minus_right, o.check.min_clearance
+        ),
+    ]
+}
 
 /// `plan.svg`: road, obstacles, swept envelope of each body, axle paths, outlines every few
 /// metres, scale bar and legend.
 pub fn plan_figure(title: &str, problem: &Problem, o: &Outcome) -> MapFigure {
+    plan_figure_with(title, problem, o, &PlanFigureOptions::default())
+}
+
+/// [`plan_figure`] with options: driving direction, start and end, the smallest clearance,
+/// violated stretches in red, and dimension lines at chosen `s`.
+pub fn plan_figure_with(
+    title: &str,
+    problem: &Problem,
+    o: &Outcome,
+    options: &PlanFigureOptions,
+) -> MapFigure {
     let mut map = MapFigure::new();
     let st = RoadStyles::default();
-    let m = &o.metrics;
     let v = &problem.vehicle;
-    map.set_title(title).add_subtitle(&format!(
-        "{} ({}{}), ds = {} m, N = {}: status {}, {}; {} SQP iterations, {:.3} s",
-        problem.objective.name(),
-        problem.objective.alias(),
-        if problem.objective == crate::ocp::Objective::WeightedCentering {
-            format!(", K = {}", problem.k)
-        } else {
-            String::new()
-        },
-        problem.ds,
-        problem.n,
-        o.status,
-        if o.verified {
-            "verified"
-        } else {
-            "NOT verified"
-        },
-        o.solution.iterations,
-        o.solution.solve_time_s
-    ));
-    map.add_subtitle(&format!(
-        "max left {:.2} m, max right {:.2} m, a_L - a_R = {:.1} m² (s-e plane), min clearance {:.2} m",
-        m.max_left, m.max_right, m.area_left_minus_right, o.check.min_clearance
-    ));
+    map.set_title(title);
+    for line in plan_subtitles(problem, o) {
+        map.add_subtitle(&line);
+    }
     let s_a = (problem.s0 - v.overall_length() - 2.0).min(0.0);
     let s_b =
         (problem.s(problem.n) + v.wheelbase + v.front_overhang + 2.0).max(problem.road.length());
     draw_road(&mut map, problem, s_a, s_b, &st);
-    let trailer_env = Style::area(TRAILER, 0.35).with_stroke(TRAILER, 1.2);
-    let tractor_env = Style::area(TRACTOR, 0.25).with_stroke(TRACTOR, 1.2);
-    for poly in envelope_polygons(&problem.road, &m.profile, |c| c.trailer) {
-        map.polygon(&poly, trailer_env.clone());
+    let envelopes = draw_envelopes(&mut map, problem, o);
+    let violated = draw_violations(&mut map, problem, o);
+    let paths = draw_axle_paths(&mut map, o);
+    let every = draw_outlines(&mut map, problem, o);
+    draw_direction(&mut map, o, marker_radius(problem));
+    for &s in &options.dimensions {
+        draw_dimension(&mut map, &problem.road, s);
     }
-    for poly in envelope_polygons(&problem.road, &m.profile, |c| c.tractor) {
-        map.polygon(&poly, tractor_env.clone());
+    let marker = draw_min_clearance(&mut map, o, marker_radius(problem));
+    map.legend_patch("Road surface", st.surface.clone())
+        .legend_line("Road edge", st.edge.clone())
+        .legend_line("Reference line (lane centre)", st.reference.clone());
+    for (label, style) in envelopes {
+        map.legend_patch(&label, style);
     }
-    let tractor_path: Vec<(f64, f64)> = o
+    for (label, style) in paths {
+        map.legend_line(&label, style);
+    }
+    for (_, name, color) in UNITS {
+        map.legend_patch(
+            &format!("{name} outline every {:.0} m", every),
+            outline_style(color),
+        );
+    }
+    map.legend_marker("Start (rear axle), then driving direction", start_style());
+    if let Some(style) = marker {
+        map.legend_marker("Smallest clearance", style);
+    }
+    if violated {
+        map.legend_patch(
+            "Violation (outside the road or on an obstacle)",
+            violation_style(),
+        );
+    }
+    if !problem.obstacles.is_empty() {
+        map.legend_patch("Obstacle", st.obstacle);
+    }
+    map
+}
+
+/// Radius of the point markers, m: a fixed share of the drawn road's extent.
+fn marker_radius(problem: &Problem) -> f64 {
+    (problem.road.length() / 250.0).clamp(0.2, 1.2)
+}
+
+fn envelope_style(color: Color, opacity: f64) -> Style {
+    Style::area(color, opacity).with_stroke(color, 1.2)
+}
+
+fn outline_style(color: Color) -> Style {
+    Style::line(color.mix(palette::BLACK, 0.45), 1.2)
+}
+
+fn start_style() -> Style {
+    Style::area(palette::WHITE, 1.0).with_stroke(palette::BLACK, 1.6)
+}
+
+fn violation_style() -> Style {
+    Style::area(VIOLATION, 0.75).with_stroke(VIOLATION, 2.0)
+}
+
+/// The envelopes of the units, drawn back to front, with the legend entries: one per unit
+/// and one for where they overlap (the colours composited as drawn).
+fn draw_envelopes(map: &mut MapFigure, problem: &Problem, o: &Outcome) -> Vec<(String, Style)> {
+    const OPACITY: [f64; 2] = [0.25, 0.35];
+    let profile = &o.metrics.profile;
+    let mut legend = Vec::new();
+    let mut overlap = palette::PALE_GREY;
+    for (k, (body, name, color)) in UNITS.iter().enumerate().rev() {
+        let style = envelope_style(*color, OPACITY[k]);
+        let cut = |c: &ProfileColumn| match body {
+            Body::Tractor => c.tractor,
+            Body::Trailer => c.trailer,
+        };
+        for poly in envelope_polygons(&problem.road, profile, cut) {
+            map.polygon(&poly, style.clone());
+        }
+        overlap = overlap.mix(*color, OPACITY[k]);
+        legend.push((format!("{name} swept envelope"), style));
+    }
+    legend.reverse();
+    legend.push((
+        "Both envelopes (overlap)".to_string(),
+        Style::area(overlap, 1.0).with_stroke(TRACTOR, 1.2),
+    ));
+    legend
+}
+
+/// Red where the swept envelope leaves the road (between the edge and the envelope) and
+/// around obstacles a body touches; true when anything was drawn.
+fn draw_violations(map: &mut MapFigure, problem: &Problem, o: &Outcome) -> bool {
+    let road = &problem.road;
+    let style = violation_style();
+    let mut any = false;
+    let outside = |c: &ProfileColumn, left: bool| -> Option<(f64, f64)> {
+        if left {
+            let w = road.left_width(c.s);
+            (c.e_max > w + 1e-6).then_some((w, c.e_max))
+        } else {
+            let w = -road.right_width(c.s);
+            (c.e_min < w - 1e-6).then_some((c.e_min, w))
+        }
+    };
+    for left in [true, false] {
+        for poly in envelope_polygons(road, &o.metrics.profile, |c| outside(c, left)) {
+            map.polygon(&poly, style.clone());
+            any = true;
+        }
+    }
+    for (j, ob) in problem.obstacles.iter().enumerate() {
+        let name = format!("obstacle:{j}");
+        if o.check.failures.iter().any(|f| f.constraint == name) {
+            let pts: Vec<(f64, f64)> = ob.polygon.iter().map(|p| (p[0], p[1])).collect();
+            map.polygon(&pts, Style::line(VIOLATION, 3.0));
+            any = true;
+        }
+    }
+    any
+}
+
+/// The axle paths with their legend entries.
+fn draw_axle_paths(map: &mut MapFigure, o: &Outcome) -> Vec<(String, Style)> {
+    let tractor: Vec<(f64, f64)> = o
         .plan
         .samples
         .iter()
         .map(|p| (p.tractor.x, p.tractor.y))
         .collect();
-    let trailer_path: Vec<(f64, f64)> = o
+    let trailer: Vec<(f64, f64)> = o
         .plan
         .samples
         .iter()
@@ -199,35 +349,148 @@ pub fn plan_figure(title: &str, problem: &Problem, o: &Outcome) -> MapFigure {
         .collect();
     let tractor_line = Style::line(TRACTOR, 1.6);
     let trailer_line = Style::line(palette::VERMILLION, 1.6).with_dash(&[5.0, 3.0]);
-    map.polyline(&trailer_path, trailer_line.clone())
-        .polyline(&tractor_path, tractor_line.clone());
-    let outline = Style::line(palette::BLACK, 1.1);
+    map.polyline(&trailer, trailer_line.clone())
+        .polyline(&tractor, tractor_line.clone());
+    vec![
+        ("Tractor rear-axle path".to_string(), tractor_line),
+        ("Trailer axle path".to_string(), trailer_line),
+    ]
+}
+
+/// The outline of every unit every ~12 m (and at the end), each unit in its colour; returns
+/// the spacing in metres.
+fn draw_outlines(map: &mut MapFigure, problem: &Problem, o: &Outcome) -> f64 {
     let every = (12.0 / problem.ds).round().max(1.0) as usize;
+    let last = o.plan.samples.len() - 1;
     for (i, smp) in o.plan.samples.iter().enumerate() {
-        if i % every != 0 && i != o.plan.samples.len() - 1 {
+        if i % every != 0 && i != last {
             continue;
         }
-        for (body, pose) in [(Body::Tractor, smp.tractor), (Body::Trailer, smp.trailer)] {
-            let c = body_corners(v, body, pose);
+        for (body, _, color) in UNITS {
+            let pose = match body {
+                Body::Tractor => smp.tractor,
+                Body::Trailer => smp.trailer,
+            };
+            let c = body_corners(&problem.vehicle, body, pose);
             let pts: Vec<(f64, f64)> = c.iter().map(|p| (p[0], p[1])).collect();
-            map.polygon(&pts, outline.clone());
+            map.polygon(&pts, outline_style(color));
         }
     }
-    map.legend_patch("Road surface", st.surface.clone())
-        .legend_line("Road edge", st.edge.clone())
-        .legend_line("Reference line (lane centre)", st.reference.clone())
-        .legend_patch("Tractor swept envelope", tractor_env)
-        .legend_patch("Trailer swept envelope", trailer_env)
-        .legend_line("Tractor rear-axle path", tractor_line)
-        .legend_line("Trailer axle path", trailer_line)
-        .legend_patch(
-            &format!("Vehicle every {:.0} m", every as f64 * problem.ds),
-            outline,
+    every as f64 * problem.ds
+}
+
+/// Start and end markers on the rear-axle path and arrows in the driving direction.
+fn draw_direction(map: &mut MapFigure, o: &Outcome, radius: f64) {
+    let smp = &o.plan.samples;
+    let (first, last) = (smp[0].tractor, smp[smp.len() - 1].tractor);
+    let label = TextStyle::new(12.0)
+        .with_color(palette::BLACK)
+        .with_halo(true)
+        .bold()
+        .with_offset(8.0, -8.0);
+    map.circle((first.x, first.y), radius, start_style())
+        .text((first.x, first.y), "start", label.clone())
+        .circle(
+            (last.x, last.y),
+            radius,
+            Style::area(palette::BLACK, 1.0).with_stroke(palette::BLACK, 1.6),
+        )
+        .text((last.x, last.y), "end", label);
+    let arrow = Style::line(palette::BLACK, 2.0);
+    let n = smp.len();
+    for frac in [0.2, 0.5, 0.8] {
+        let i = ((n - 1) as f64 * frac) as usize;
+        let p = smp[i].tractor;
+        let len = 3.0;
+        map.arrow(
+            (p.x, p.y),
+            (p.x + len * p.theta.cos(), p.y + len * p.theta.sin()),
+            arrow.clone(),
         );
-    if !problem.obstacles.is_empty() {
-        map.legend_patch("Obstacle", st.obstacle);
     }
-    map
+}
+
+/// A dimension line across the road at `s` with the width written beside it.
+fn draw_dimension(map: &mut MapFigure, road: &Road, s: f64) {
+    let f = road.frame(s);
+    let (lw, rw) = (road.left_width(s), road.right_width(s));
+    let a = f.offset(lw);
+    let b = f.offset(-rw);
+    let mid = f.offset(0.5 * (lw - rw));
+    let style = Style::line(palette::BLACK, 1.2);
+    map.arrow((mid[0], mid[1]), (a[0], a[1]), style.clone())
+        .arrow((mid[0], mid[1]), (b[0], b[1]), style)
+        .text(
+            (mid[0], mid[1]),
+            &format!("{:.2} m at s = {s:.1} m", lw + rw),
+            TextStyle::new(11.0)
+                .with_color(palette::BLACK)
+                .with_halo(true)
+                .with_offset(6.0, 0.0),
+        );
+}
+
+/// The body point of the smallest clearance with its value; its marker style.
+fn draw_min_clearance(map: &mut MapFigure, o: &Outcome, radius: f64) -> Option<Style> {
+    let at = o.check.min_clearance_at.as_ref()?;
+    let color = if at.clearance < 0.0 {
+        VIOLATION
+    } else {
+        palette::REDDISH_PURPLE
+    };
+    let style = Style::area(color, 1.0).with_stroke(palette::BLACK, 1.0);
+    map.circle((at.x, at.y), radius, style.clone()).text(
+        (at.x, at.y),
+        &format!(
+            "min clearance {:.3} m ({}, {})",
+            at.clearance,
+            at.body,
+            at.constraint.replace('_', " ")
+        ),
+        TextStyle::new(12.0)
+            .with_color(palette::BLACK)
+            .with_halo(true)
+            .bold()
+            .with_offset(10.0, 14.0),
+    );
+    Some(style)
+}
+
+/// The curves of a road as bands along `s` with labels: one band per run of curved pieces
+/// turning the same way, labelled with the direction and the radius (the smallest, when
+/// the pieces differ).
+pub fn curve_bands(road: &Road) -> Vec<(f64, f64, String)> {
+    // (start, end, sign, smallest |kappa| ... largest |kappa|)
+    let mut runs: Vec<(f64, f64, f64, f64, f64)> = Vec::new();
+    for seg in road.line.segments() {
+        if !seg.is_curved() {
+            continue;
+        }
+        let sign = if seg.k0 + seg.k1 > 0.0 { 1.0 } else { -1.0 };
+        let (lo, hi) = (
+            seg.k0.abs().min(seg.k1.abs()),
+            seg.k0.abs().max(seg.k1.abs()),
+        );
+        match runs.last_mut() {
+            Some(r) if r.2 == sign && (seg.s0 - r.1).abs() < 1e-6 => {
+                r.1 = seg.s_end();
+                r.3 = r.3.min(lo);
+                r.4 = r.4.max(hi);
+            }
+            _ => runs.push((seg.s0, seg.s_end(), sign, lo, hi)),
+        }
+    }
+    runs.into_iter()
+        .map(|(s0, s1, sign, lo, hi)| {
+            let side = if sign > 0.0 { "left" } else { "right" };
+            let label = if (hi - lo) <= 1e-9 * hi {
+                format!("{side}, R {:.1} m", 1.0 / hi)
+            } else {
+                format!("{side}, R ≥ {:.1} m", 1.0 / hi)
+            };
+            (s0, s1, label)
+        })
+        .collect()
 }
 
 /// `profiles.svg`: `e_y`, `trailer_e_y`, `beta` and `kappa` against `s`, with the curvature
@@ -267,16 +530,18 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
             }
         ))
         .set_x_label("arc length along the reference line s [m]");
-    // Shade the curves of the reference line.
-    for seg in problem.road.line.segments() {
-        if seg.is_curved() {
-            chart.add_x_band(
-                seg.s0,
-                seg.s0 + seg.length,
-                &format!("curve, κ = {:.3}", seg.k0.abs().max(seg.k1.abs())),
-                Style::area(palette::SKY_BLUE, 0.10),
-            );
-        }
+    for (s0, s1, label) in curve_bands(&problem.road) {
+        chart.add_x_band(s0, s1, &label, Style::area(palette::SKY_BLUE, 0.10));
+    }
+    for d in &o.diagnosis {
+        // Widen a single-sample stretch so that it shows.
+        let pad = 0.5 * problem.ds;
+        chart.add_x_band(
+            d.s_start - pad,
+            d.s_end + pad,
+            &format!("violated: {}", d.constraint.replace('_', " ")),
+            Style::area(VIOLATION, 0.18),
+        );
     }
     // The road edges: reference lines for constant widths, curves along s for tabulated
     // ones (OpenDRIVE lanes), so that the edges drawn are those at each sample.

@@ -102,6 +102,23 @@ pub struct Failure {
     pub detail: String,
 }
 
+/// The body point of the smallest clearance.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClearancePoint {
+    /// Arc length of the rear axle's station at that moment.
+    pub s: f64,
+    /// The body point, Cartesian.
+    pub x: f64,
+    /// The body point, Cartesian.
+    pub y: f64,
+    /// `tractor` or `trailer`.
+    pub body: String,
+    /// `road_left`, `road_right` or `obstacle:<j>`.
+    pub constraint: String,
+    /// The clearance there, m.
+    pub clearance: f64,
+}
+
 /// Result of [`check`].
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct CheckReport {
@@ -123,6 +140,8 @@ pub struct CheckReport {
     /// Smallest clearance the check proved (a lower bound of `min_clearance` from the
     /// interval bounds along the edges and between instants), m.
     pub min_clearance_proved: f64,
+    /// Where `min_clearance` is attained (none when nothing was measured).
+    pub min_clearance_at: Option<ClearancePoint>,
     /// Vehicle poses tested (samples and poses between them).
     pub instants: usize,
     /// Every failure, in order of `s`.
@@ -908,25 +927,60 @@ impl<'a> Ctx<'a> {
             }
         }
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut overall = smallest;
+        let mut overall = f64::INFINITY;
+        // Where the smallest refined value is.
+        let mut at: Option<Where> = None;
         for (v_row, bi, c, i) in candidates {
-            if v_row > overall + REFINE_WINDOW {
+            if v_row > overall.min(smallest) + REFINE_WINDOW {
                 break;
             }
             let body = BODIES[bi];
-            let (mut v, focus) = self.exact_clearance(stretches, i, 0.0, body, c, None);
+            let (v0, focus, _) = self.exact_clearance(stretches, i, 0.0, body, c, None);
+            let mut here = (v0, i, 0.0);
             for j in [i.wrapping_sub(1), i] {
                 if let Some(seg) = stretches.get(j) {
                     let f = |u: f64| {
                         self.exact_clearance(stretches, j, u * seg.l_total, body, c, focus)
                             .0
                     };
-                    v = v.min(golden_min_n(&f, 0.0, 1.0, TIME_ITERATIONS));
+                    let (v, u) = golden_argmin(&f, 0.0, 1.0, TIME_ITERATIONS);
+                    if v < here.0 {
+                        here = (v, j, u * seg.l_total);
+                    }
                 }
             }
-            best[c] = best[c].min(v);
-            overall = overall.min(v);
+            best[c] = best[c].min(here.0);
+            if here.0 < overall {
+                overall = here.0;
+                at = Some(Where {
+                    stretch: here.1,
+                    l: here.2,
+                    body: bi,
+                    constraint: c,
+                    focus,
+                });
+            }
         }
+        rep.min_clearance_at = at.and_then(|w| {
+            let (j, l, bi, c, focus) = (w.stretch, w.l, w.body, w.constraint, w.focus);
+            let (value, _, point) = self.exact_clearance(stretches, j, l, BODIES[bi], c, focus);
+            let s = stretches
+                .get(j)
+                .map_or(f64::NAN, |g| g.s0 + g.ds * l / g.l_total.max(1e-12));
+            let s = if s.is_nan() {
+                stretches.last().map_or(0.0, |g| g.s0 + g.ds)
+            } else {
+                s
+            };
+            point.map(|p| ClearancePoint {
+                s,
+                x: p[0],
+                y: p[1],
+                body: BODIES[bi].name().into(),
+                constraint: self.constraint_name(c),
+                clearance: value,
+            })
+        });
         rep.min_clearance_road = best[0].min(best[1]);
         rep.min_clearance_obstacle = best[2..].iter().cloned().fold(f64::INFINITY, f64::min);
         rep.min_clearance = rep.min_clearance_road.min(rep.min_clearance_obstacle);
@@ -945,7 +999,7 @@ impl<'a> Ctx<'a> {
         body: Body,
         c: usize,
         focus: Option<(usize, f64)>,
-    ) -> (f64, Option<(usize, f64)>) {
+    ) -> (f64, Option<(usize, f64)>, Option<[f64; 2]>) {
         let v = self.vehicle;
         let (car, s) = match stretches.get(j) {
             Some(seg) => {
@@ -955,7 +1009,7 @@ impl<'a> Ctx<'a> {
             }
             None => {
                 let Some(seg) = stretches.last() else {
-                    return (f64::INFINITY, None);
+                    return (f64::INFINITY, None, None);
                 };
                 (
                     seg.car.drive(v, seg.kappa, seg.l_total, 200),
@@ -999,7 +1053,7 @@ impl<'a> Ctx<'a> {
             } else {
                 Euclidean.distance(&rect, poly)
             };
-            return (d, None);
+            return (d, None, Some(nearest_corner(&corners, poly)));
         }
         // The sampled minimum over the outline, then a golden-section search around it on
         // its edge.
@@ -1040,16 +1094,20 @@ impl<'a> Ctx<'a> {
         }
         let (v, e, t0, hs, step) = low;
         if !v.is_finite() {
-            return (v, None);
+            return (v, None, None);
         }
         let g = |t: f64| self.edge_sample(at(e, t), t, hs).f[c];
-        let refined = golden_min_n(
+        let (refined, t1) = golden_argmin(
             &g,
             (t0 - step).max(0.0),
             (t0 + step).min(1.0),
             EDGE_ITERATIONS,
         );
-        (v.min(refined), Some((e, t0)))
+        if refined < v {
+            (refined, Some((e, t0)), Some(at(e, t1)))
+        } else {
+            (v, Some((e, t0)), Some(at(e, t0)))
+        }
     }
 
     /// Lipschitz constant of the widths along the straight piece of length `h` between two
@@ -1187,6 +1245,26 @@ fn push_failure(
     });
 }
 
+/// A moment and body point of the motion: stretch, distance driven into it, body index,
+/// constraint index, and where on the outline (rectangle edge, parameter).
+struct Where {
+    stretch: usize,
+    l: f64,
+    body: usize,
+    constraint: usize,
+    focus: Option<(usize, f64)>,
+}
+
+/// The corner of a rectangle nearest to a polygon (a body's point nearest an obstacle, for
+/// figures; exact when the nearest pair of points includes a rectangle corner).
+fn nearest_corner(corners: &[[f64; 2]; 4], poly: &Polygon<f64>) -> [f64; 2] {
+    let d = |p: &[f64; 2]| Euclidean.distance(&geo::Point::new(p[0], p[1]), poly);
+    *corners
+        .iter()
+        .min_by(|a, b| d(a).total_cmp(&d(b)))
+        .unwrap_or(&corners[0])
+}
+
 /// Indices of the local minima of `f` over `0..n` (plateaus give each index).
 fn local_minima(n: usize, f: impl Fn(usize) -> f64) -> Vec<usize> {
     (0..n)
@@ -1216,12 +1294,22 @@ fn golden_min(f: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
 
 /// Golden-section minimum of `f` on `[lo, hi]` in `iterations` steps (the bracket shrinks
 /// by 0.618 per step).
-fn golden_min_n(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64, iterations: usize) -> f64 {
+fn golden_min_n(f: &dyn Fn(f64) -> f64, lo: f64, hi: f64, iterations: usize) -> f64 {
+    golden_argmin(f, lo, hi, iterations).0
+}
+
+/// Golden-section minimum of `f` on `[lo, hi]` in `iterations` steps, with where it is.
+fn golden_argmin(
+    f: &dyn Fn(f64) -> f64,
+    mut lo: f64,
+    mut hi: f64,
+    iterations: usize,
+) -> (f64, f64) {
     let g = 0.618_033_988_749_895;
     let mut x1 = hi - g * (hi - lo);
     let mut x2 = lo + g * (hi - lo);
     let (mut f1, mut f2) = (f(x1), f(x2));
-    let mut best = f1.min(f2);
+    let mut best = if f1 <= f2 { (f1, x1) } else { (f2, x2) };
     for _ in 0..iterations {
         if f1 > f2 {
             lo = x1;
@@ -1236,7 +1324,11 @@ fn golden_min_n(f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64, iterations: us
             x1 = hi - g * (hi - lo);
             f1 = f(x1);
         }
-        best = best.min(f1).min(f2);
+        for (fx, x) in [(f1, x1), (f2, x2)] {
+            if fx < best.0 {
+                best = (fx, x);
+            }
+        }
     }
     best
 }

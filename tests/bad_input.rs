@@ -889,3 +889,29 @@ fn width_stations_beyond_inner_edge() {
         &["road.segments[1]", "0.3", "left_width 4"],
     );
 }
+
+// ---- likely unit mistakes ----
+
+#[test]
+fn heading_in_degrees() {
+    bad_road(
+        "heading_in_degrees",
+        &format!("heading = 90.0\n{ROAD}"),
+        &["road.heading", "90 rad", "degrees", "1.5708"],
+    );
+}
+
+#[test]
+fn ds_in_centimetres() {
+    // 10 (meant as 10 cm) is coarser than a quarter of the 6.88 m tractor.
+    plan_text(
+        "ds_in_centimetres",
+        &scenario(
+            VEHICLE,
+            "left_width = 4.0\nright_width = 4.0\nsegments = [ { kind = \"line\", length = 300.0 } ]",
+            "ds = 10.0",
+            "",
+        ),
+        &["planner.ds", "10 m", "quarter of the shortest body", "centimetres"],
+    );
+}

@@ -119,6 +119,10 @@ pub struct PlanArgs {
     /// (stage-wise interior point).
     #[arg(long, default_value = tractrix::qp::QpChoice::default().name(), value_parser = ["clarabel", "riccati"])]
     pub qp: String,
+    /// Draw the road width as a dimension line in plan.svg at these arc lengths, m
+    /// (comma-separated, e.g. `--dimensions 20,60`).
+    #[arg(long, value_delimiter = ',')]
+    pub dimensions: Vec<f64>,
 }
 
 impl ScenarioArgs {
@@ -252,6 +256,7 @@ pub fn main() -> i32 {
         quiet: false,
         allow_violation: false,
         qp: tractrix::qp::QpChoice::default().name().to_string(),
+        dimensions: Vec::new(),
     }));
     let result = match command {
         Command::Plan(a) => plan::run(&a),

@@ -4,7 +4,7 @@ use super::{write, PlanArgs, ScenarioArgs, EXIT_NOT_OPTIMAL};
 use anyhow::{Context, Result};
 use std::io::Write as _;
 use std::path::Path;
-use tractrix::figures::{plan_figure, profiles_figure};
+use tractrix::figures::{plan_figure_with, profiles_figure, PlanFigureOptions};
 use tractrix::output::{path_csv, Provenance, Report, RoadSource, RunSettings};
 use tractrix::pipeline;
 use tractrix::qp::QpChoice;
@@ -19,6 +19,16 @@ pub const VIOLATING_PLAN_FILE: &str = "violating_path.csv";
 pub const SCENARIO_FILE: &str = "scenario.toml";
 /// For a map source: the same scenario in the plain schema (segments, width stations).
 pub const RESOLVED_SCENARIO_FILE: &str = "scenario.resolved.toml";
+
+/// `--dimensions`, checked: finite arc lengths on the road.
+fn dimension_stations(s: &[f64], length: f64) -> Result<Vec<f64>> {
+    for &x in s {
+        if !x.is_finite() || x < 0.0 || x > length {
+            anyhow::bail!("--dimensions: {x} m is not on the road (0 .. {length:.1} m)");
+        }
+    }
+    Ok(s.to_vec())
+}
 
 /// What produced a plan, for `report.json`.
 pub fn provenance(args: &ScenarioArgs, sc: &Scenario, qp: QpChoice) -> Result<Provenance> {
@@ -89,8 +99,22 @@ fn say(line: &str) {
     let _ = writeln!(std::io::stdout(), "{line}");
 }
 
+/// A diagnosis amount as printed: never `inf` or `0.000`.
+fn amount(v: f64, unit: &str) -> String {
+    if !v.is_finite() {
+        "an amount that could not be measured (a body left the road's frame)".into()
+    } else if v < 0.0005 {
+        format!("less than 0.001 {unit}")
+    } else {
+        format!("{v:.3} {unit}")
+    }
+}
+
 pub fn run(args: &PlanArgs) -> Result<i32> {
     let (name, scenario, problem) = args.scenario.problem()?;
+    for w in scenario.warnings() {
+        eprintln!("warning: {w}");
+    }
     if scenario.road.xodr.is_some() && !args.quiet {
         for line in scenario.xodr_road()?.notes() {
             println!("{line}");
@@ -139,9 +163,12 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         ""
     };
     let title = format!("{name}: planned swept path{mark}");
+    let figure = PlanFigureOptions {
+        dimensions: dimension_stations(&args.dimensions, problem.road.length())?,
+    };
     write(
         &dir.join("plan.svg"),
-        &plan_figure(&title, &problem, &outcome).to_svg(),
+        &plan_figure_with(&title, &problem, &outcome, &figure).to_svg(),
     )?;
     write(
         &dir.join("profiles.svg"),
@@ -172,18 +199,18 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
             m.max_left, m.max_right, m.area_left_minus_right, outcome.check.min_clearance
         ));
         for d in &outcome.diagnosis {
+            let unit = if d.constraint.starts_with("curvature") {
+                "1/m"
+            } else {
+                "m"
+            };
             say(&format!(
-                "  {} ({}) violated over s = {:.1} .. {:.1} m by {:.3}{}",
+                "  {} ({}) violated over s = {:.1} .. {:.1} m by {}",
                 d.constraint,
                 d.body,
                 d.s_start,
                 d.s_end,
-                d.violation,
-                if d.constraint.starts_with("curvature") {
-                    " 1/m"
-                } else {
-                    " m"
-                }
+                amount(d.violation, unit)
             ));
         }
         match plan_file {
@@ -212,8 +239,10 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
                 .filter(|d| d.constraint == c)
                 .map(|d| d.violation)
                 .fold(0.0, f64::max);
-            if need > 0.0 {
-                println!("  the drivable area would have to be {need:.2} m wider on the {side} (margin included)");
+            if need.is_finite() && need >= 0.0005 {
+                say(&format!("  the drivable area would have to be {need:.3} m wider on the {side} (margin included; sufficient, not least: see `tractrix widen`)"));
+            } else if !need.is_finite() {
+                say(&format!("  the drivable area is too narrow on the {side} by an amount that could not be measured"));
             }
         }
     }

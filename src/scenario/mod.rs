@@ -315,6 +315,17 @@ impl Scenario {
         finite("road.start[0]", r.start[0])?;
         finite("road.start[1]", r.start[1])?;
         finite("road.heading", r.heading)?;
+        if r.heading.abs() > 2.0 * std::f64::consts::PI {
+            return Err(Error::invalid(
+                "road.heading",
+                format!(
+                    "{} rad is more than a full turn; headings are in radians: was it given in degrees ({} deg = {:.4} rad)?",
+                    r.heading,
+                    r.heading,
+                    r.heading.to_radians()
+                ),
+            ));
+        }
         let widths = road_widths(r.left_width.as_ref(), r.right_width.as_ref())?;
         if r.segments.is_empty() {
             return Err(Error::invalid(
@@ -370,6 +381,19 @@ impl Scenario {
         Ok(Road::new(line, widths))
     }
 
+    /// Values that are valid but likely mistakes, one sentence each (printed as warnings).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.planner.ds > 1.0 {
+            out.push(format!(
+                "planner.ds = {} m is coarse (above 1 m): body points are constrained only at the samples; was it meant in centimetres ({} m)?",
+                self.planner.ds,
+                self.planner.ds / 100.0
+            ));
+        }
+        out
+    }
+
     /// The optimal-control problem, with command-line overrides applied by the caller
     /// through `planner`.
     pub fn problem(&self) -> Result<Problem> {
@@ -407,6 +431,18 @@ impl Scenario {
             return Err(Error::invalid(
                 "planner.ds",
                 format!("{} m is longer than the road ({length:.3} m)", pl.ds),
+            ));
+        }
+        let shortest = shortest_body(&vehicle);
+        if pl.ds > 0.25 * shortest {
+            return Err(Error::invalid(
+                "planner.ds",
+                format!(
+                    "{} m is coarser than a quarter of the shortest body ({shortest:.2} m): the vehicle moves too far between samples to be planned and checked; distances are in metres: was it given in centimetres ({} cm = {} m)?",
+                    pl.ds,
+                    pl.ds,
+                    pl.ds / 100.0
+                ),
             ));
         }
         let horizon = match pl.horizon {
@@ -520,6 +556,17 @@ impl Scenario {
             margin,
         })
     }
+}
+
+/// Length of the shortest body of the vehicle, m.
+fn shortest_body(v: &Vehicle) -> f64 {
+    [crate::vehicle::Body::Tractor, crate::vehicle::Body::Trailer]
+        .iter()
+        .map(|&b| {
+            let (rear, front) = v.body_extent(b);
+            front - rear
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Largest left and right widths over `[a, b]` (piecewise linear: at the ends or a station).

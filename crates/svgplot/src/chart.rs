@@ -661,7 +661,11 @@ impl Chart {
                 }
                 y += 4.0;
             }
-            let q = fits(chosen.unwrap_or(r.y + 3.0));
+            // A label that cannot be placed without covering another is left out.
+            let Some(y) = chosen else {
+                continue;
+            };
+            let q = fits(y);
             occ.mark_rect(q);
             out.push((q, m.label.clone()));
         }
