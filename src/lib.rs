@@ -34,3 +34,4 @@ pub mod qp;
 pub mod scenario;
 pub mod sqp;
 pub mod verify;
+pub mod viewer;

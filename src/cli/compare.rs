@@ -14,6 +14,7 @@ use tractrix::figures::{plan_figure, profiles_figure};
 use tractrix::ocp::{Objective, Problem};
 use tractrix::output::{path_csv, Report};
 use tractrix::sqp::Settings;
+use tractrix::viewer::{viewer_html, ViewerPlan};
 
 #[derive(Args, Clone, Debug)]
 pub struct CompareArgs {
@@ -157,10 +158,25 @@ pub fn run(args: &CompareArgs) -> Result<i32> {
         &dir.join("comparison_se.svg"),
         &comparison_se_chart(&format!("{name}: swept envelopes along the road"), &runs).to_svg(),
     )?;
+    if let Some(first) = runs.first() {
+        let plans: Vec<ViewerPlan> = runs
+            .iter()
+            .map(|r| ViewerPlan::from_outcome(r.objective.alias(), &r.outcome))
+            .collect();
+        write(
+            &dir.join("plan.html"),
+            &viewer_html(
+                &format!("{name}: objectives compared"),
+                "choose the objective above; the slider keeps s",
+                &first.problem,
+                &plans,
+            ),
+        )?;
+    }
     if !args.quiet {
         print!("{}", table_markdown(&rows));
         println!(
-            "wrote {d}/{{{}}}/, {d}/table.md, {d}/table.csv, {d}/comparison.svg, {d}/comparison_se.svg",
+            "wrote {d}/{{{}}}/, {d}/table.md, {d}/table.csv, {d}/comparison.svg, {d}/comparison_se.svg, {d}/plan.html",
             runs.iter().map(|r| r.objective.alias()).collect::<Vec<_>>().join(","),
             d = dir.display()
         );

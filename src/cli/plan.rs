@@ -10,6 +10,7 @@ use tractrix::pipeline;
 use tractrix::qp::QpChoice;
 use tractrix::scenario::Scenario;
 use tractrix::sqp::Settings;
+use tractrix::viewer::{viewer_html, ViewerPlan};
 
 /// The plan of a verified run.
 pub const PLAN_FILE: &str = "path.csv";
@@ -174,6 +175,19 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         &dir.join("profiles.svg"),
         &profiles_figure(&format!("{name}: state profiles{mark}"), &problem, &outcome).to_svg(),
     )?;
+    let [what, result] = tractrix::figures::plan_subtitles(&problem, &outcome);
+    write(
+        &dir.join("plan.html"),
+        &viewer_html(
+            &title,
+            &format!("{what}; {result}"),
+            &problem,
+            &[ViewerPlan::from_outcome(
+                problem.objective.alias(),
+                &outcome,
+            )],
+        ),
+    )?;
     if !args.quiet {
         say(&format!(
             "{name}: {} ({}), N = {}, ds = {} m",
@@ -215,7 +229,7 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         }
         match plan_file {
             Some(PLAN_FILE) => say(&format!(
-                "wrote {}/{{path.csv, report.json, plan.svg, profiles.svg, {SCENARIO_FILE}{}}}",
+                "wrote {}/{{path.csv, report.json, plan.svg, profiles.svg, plan.html, {SCENARIO_FILE}{}}}",
                 dir.display(),
                 if scenario.is_map_source() {
                     format!(", {RESOLVED_SCENARIO_FILE}")
