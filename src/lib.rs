@@ -35,3 +35,4 @@ pub mod scenario;
 pub mod sqp;
 pub mod verify;
 pub mod viewer;
+pub mod widening;

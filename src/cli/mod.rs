@@ -7,6 +7,7 @@ mod plan;
 mod report;
 mod scenarios;
 mod tune_k;
+mod widen;
 mod xodr;
 
 use anyhow::{anyhow, Context, Result};
@@ -57,6 +58,10 @@ enum Command {
         #[command(subcommand)]
         action: scenarios::Action,
     },
+    /// The least outward moves of the road edges this method finds that make the road
+    /// plan optimal and verified: DIR/widening.csv, DIR/widened.toml, DIR/widening.svg,
+    /// the plan on the widened road and DIR/report.json.
+    Widen(widen::WidenArgs),
     /// Inspect OpenDRIVE (.xodr) files: `info`, `svg`, `route`.
     Xodr {
         #[command(subcommand)]
@@ -265,6 +270,7 @@ pub fn main() -> i32 {
         Command::Compare(a) => compare::run(&a),
         Command::TuneK(a) => tune_k::run(&a),
         Command::Report(a) => report::run(&a),
+        Command::Widen(a) => widen::run(&a),
         Command::Scenarios { action } => scenarios::run(&action).map(|_| 0),
         Command::Xodr { action } => xodr::run(&action).map(|_| 0),
     };
