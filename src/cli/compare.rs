@@ -12,7 +12,7 @@ use tractrix::evaluation::{
 };
 use tractrix::figures::{plan_figure, profiles_figure};
 use tractrix::ocp::{Objective, Problem};
-use tractrix::output::{path_csv, Report};
+use tractrix::output::{path_csv, Provenance, Report};
 use tractrix::sqp::Settings;
 use tractrix::viewer::{viewer_html, ViewerPlan};
 
@@ -92,19 +92,20 @@ pub fn progress(n: usize, quiet: bool) -> ProgressBar {
     pb
 }
 
-/// Writes the outputs of `tractrix plan` for one run into `dir`.
+/// Writes the outputs of `tractrix plan` for one run into `dir` (the report with what
+/// produced it, when given).
 pub fn write_plan_outputs(
     dir: &Path,
     name: &str,
     problem: &Problem,
     run: &ObjectiveRun,
+    provenance: Option<Provenance>,
 ) -> Result<()> {
     let o = &run.outcome;
     write(&dir.join("path.csv"), &path_csv(&o.plan))?;
-    write(
-        &dir.join("report.json"),
-        &Report::new(name, problem, o).to_json(),
-    )?;
+    let mut report = Report::new(name, problem, o);
+    report.provenance = provenance;
+    write(&dir.join("report.json"), &report.to_json())?;
     write(
         &dir.join("plan.svg"),
         &plan_figure(&format!("{name}: planned swept path"), problem, o).to_svg(),
@@ -140,7 +141,17 @@ pub fn run(args: &CompareArgs) -> Result<i32> {
     pb.finish_and_clear();
     let dir = &args.out;
     for r in &runs {
-        write_plan_outputs(&dir.join(r.objective.alias()), &name, &r.problem, r)?;
+        let mut sc = scenario.clone();
+        sc.planner.objective = r.objective.alias().to_string();
+        sc.planner.k = r.problem.k;
+        let made = super::plan::provenance(&sargs, &sc, tractrix::qp::QpChoice::default())?;
+        write_plan_outputs(
+            &dir.join(r.objective.alias()),
+            &name,
+            &r.problem,
+            r,
+            Some(made),
+        )?;
     }
     let rows: Vec<TableRow> = runs.iter().map(TableRow::from_run).collect();
     let md = format!(

@@ -273,7 +273,7 @@ pub fn run(args: &ReportArgs) -> Result<i32> {
                 Tag::Obstacles => "paper-obstacles".into(),
                 Tag::Variant(v) => format!("variant-{v}/{}", r.objective.alias()),
             };
-            write_plan_outputs(&dir.join(sub), "report", &r.problem, r)?;
+            write_plan_outputs(&dir.join(sub), "report", &r.problem, r, None)?;
         }
         for (preset, _, search) in &searches {
             write(&dir.join(format!("tune-k-{preset}.csv")), &search.to_csv())?;
