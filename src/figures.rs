@@ -6,7 +6,7 @@ use crate::ocp::Problem;
 use crate::pipeline::Outcome;
 use crate::road::Road;
 use crate::vehicle::{body_corners, Body};
-use tractrix_svgplot::{palette, Chart, Color, MapFigure, Style, TextStyle};
+use tractrix_svgplot::{palette, Anchor, Chart, Color, MapFigure, Style, TextStyle};
 
 /// Styles shared by the plan and comparison figures.
 pub struct RoadStyles {
@@ -221,7 +221,15 @@ pub fn plan_figure_with(
     for &s in &options.dimensions {
         draw_dimension(&mut map, &problem.road, s);
     }
-    let marker = draw_min_clearance(&mut map, o, marker_radius(problem));
+    let mid_x = {
+        let (l, r) = problem.road.edges(s_a, s_b, 1.0);
+        let xs = l.iter().chain(&r).map(|p| p[0]);
+        let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |a, x| {
+            (a.0.min(x), a.1.max(x))
+        });
+        0.5 * (lo + hi)
+    };
+    let marker = draw_min_clearance(&mut map, o, marker_radius(problem), mid_x);
     map.legend_patch("Road surface", st.surface.clone())
         .legend_line("Road edge", st.edge.clone())
         .legend_line("Reference line (lane centre)", st.reference.clone());
@@ -431,7 +439,8 @@ fn draw_dimension(map: &mut MapFigure, road: &Road, s: f64) {
 }
 
 /// The body point of the smallest clearance with its value; its marker style.
-fn draw_min_clearance(map: &mut MapFigure, o: &Outcome, radius: f64) -> Option<Style> {
+/// The label goes towards the middle of the drawing (`mid_x`) so that it stays inside.
+fn draw_min_clearance(map: &mut MapFigure, o: &Outcome, radius: f64, mid_x: f64) -> Option<Style> {
     let at = o.check.min_clearance_at.as_ref()?;
     let color = if at.clearance < 0.0 {
         VIOLATION
@@ -451,7 +460,12 @@ fn draw_min_clearance(map: &mut MapFigure, o: &Outcome, radius: f64) -> Option<S
             .with_color(palette::BLACK)
             .with_halo(true)
             .bold()
-            .with_offset(10.0, 14.0),
+            .with_anchor(if at.x > mid_x {
+                Anchor::End
+            } else {
+                Anchor::Start
+            })
+            .with_offset(if at.x > mid_x { -10.0 } else { 10.0 }, 14.0),
     );
     Some(style)
 }
