@@ -7,7 +7,8 @@ use std::f64::consts::FRAC_PI_2;
 use std::path::PathBuf;
 
 use tractrix::pipeline;
-use tractrix::road::opendrive::{road_from_route, EdgeSide, FitOptions, RouteRoad};
+use tractrix::road::fit::{EdgeSide, FitOptions, FittedRoad};
+use tractrix::road::opendrive::road_from_route;
 use tractrix::scenario::{PlannerSpec, RoadSpec, Scenario, VehicleSpec};
 use tractrix::sqp::Settings;
 use tractrix_opendrive::{build_route, parse_str, Edges, LaneRef, RouteOptions, RouteSpec};
@@ -65,7 +66,7 @@ fn fit(
     spec: RouteSpec,
     edges: Edges,
     opts: &FitOptions,
-) -> (tractrix_opendrive::RouteLine, RouteRoad) {
+) -> (tractrix_opendrive::RouteLine, FittedRoad) {
     let net = parse_str(xml).unwrap();
     let line = build_route(
         &net,
@@ -86,7 +87,7 @@ fn follow(road: &str, lane: i32) -> RouteSpec {
 
 /// Consecutive pieces join exactly (position and heading), which the planner's model and its
 /// independent Cartesian check rely on.
-fn assert_continuous(rr: &RouteRoad) {
+fn assert_continuous(rr: &FittedRoad) {
     let segs = rr.road.line.segments();
     for w in segs.windows(2) {
         let e = w[0].end();

@@ -4,7 +4,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use tractrix::road::opendrive::{road_from_route, FitOptions};
+use tractrix::road::fit::FitOptions;
+use tractrix::road::opendrive::road_from_route;
 use tractrix_opendrive::{build_route, network_info, network_svg, parse_str, LaneRef};
 use tractrix_opendrive::{RouteOptions, RouteSpec};
 

@@ -3,8 +3,10 @@
 //!
 //! Everything downstream (model, constraints, metrics) sees a road only through [`Road`]:
 //! `frame(s)`, `project_local`, `left_width(s)` / `right_width(s)` and the list of curvature
-//! joints. OpenDRIVE lanes and s-dependent widths enter through the same type.
+//! joints. OpenDRIVE and CommonRoad routes (fitted by [`fit`]) and s-dependent widths enter
+//! through the same type.
 
+pub mod fit;
 pub mod opendrive;
 mod segment;
 mod widths;

@@ -23,7 +23,8 @@
 
 use super::{RoadSpec, Scenario};
 use crate::error::{Error, Result};
-use crate::road::opendrive::{road_from_route, FitOptions, RouteRoad};
+use crate::road::fit::{FitOptions, FittedRoad};
+use crate::road::opendrive::road_from_route;
 use crate::road::Road;
 use std::path::{Path, PathBuf};
 use tractrix_opendrive::{
@@ -43,7 +44,7 @@ pub struct XodrRoad {
     /// The route's lane-centre samples.
     pub route: RouteLine,
     /// The clothoid fit (pieces, smoothed joints, clipped inner widths).
-    pub fit: RouteRoad,
+    pub fit: FittedRoad,
 }
 
 impl XodrRoad {
