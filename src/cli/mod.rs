@@ -2,6 +2,7 @@
 
 mod bench;
 mod check;
+mod commonroad;
 mod compare;
 mod plan;
 mod report;
@@ -62,6 +63,11 @@ enum Command {
         #[command(subcommand)]
         action: xodr::Action,
     },
+    /// Inspect CommonRoad (.xml) files: `info`, `svg`, `route`.
+    Commonroad {
+        #[command(subcommand)]
+        action: commonroad::Action,
+    },
 }
 
 /// Where a scenario comes from, with command-line overrides.
@@ -75,10 +81,21 @@ pub struct ScenarioArgs {
     /// Plan on a route through an OpenDRIVE file instead of a scenario (needs --route).
     #[arg(long, conflicts_with_all = ["scenario", "builtin"], requires = "route")]
     pub xodr: Option<PathBuf>,
+    /// Plan on a lanelet route through a CommonRoad file instead of a scenario (needs
+    /// --lanelets).
+    #[arg(long, conflicts_with_all = ["scenario", "builtin", "xodr"], requires = "lanelets")]
+    pub commonroad: Option<PathBuf>,
+    /// CommonRoad route: lanelet ids, comma-separated (one id follows unique successors).
+    #[arg(long)]
+    pub lanelets: Option<String>,
+    /// Whether a CommonRoad file's static obstacles are used: static or none.
+    #[arg(long)]
+    pub obstacles: Option<String>,
     /// OpenDRIVE route: ROAD:LANE to follow, or ROAD:LANE,ROAD,... / ROAD:LANE,ROAD:LANE,...
     #[arg(long)]
     pub route: Option<String>,
-    /// Drivable area around an OpenDRIVE route: lane, carriageway or road.
+    /// Drivable area around a route: lane, carriageway or road (OpenDRIVE); lane or road
+    /// (CommonRoad).
     #[arg(long)]
     pub edges: Option<String>,
     /// Road s on the route's first road where it starts, m.
@@ -126,11 +143,12 @@ impl ScenarioArgs {
     /// are prefixed with the scenario's origin (file path or `--builtin NAME`).
     pub fn problem(&self) -> Result<(String, Scenario, tractrix::ocp::Problem)> {
         let (name, sc) = self.load()?;
-        let origin = match (&self.scenario, &self.builtin, &self.xodr) {
-            (Some(p), _, _) => p.display().to_string(),
-            (None, Some(b), _) => format!("--builtin {b}"),
-            (None, None, Some(x)) => format!("--xodr {}", x.display()),
-            (None, None, None) => "--builtin paper-uturn".to_string(),
+        let origin = match (&self.scenario, &self.builtin, &self.xodr, &self.commonroad) {
+            (Some(p), ..) => p.display().to_string(),
+            (None, Some(b), ..) => format!("--builtin {b}"),
+            (None, None, Some(x), _) => format!("--xodr {}", x.display()),
+            (None, None, None, Some(c)) => format!("--commonroad {}", c.display()),
+            (None, None, None, None) => "--builtin paper-uturn".to_string(),
         };
         let problem = sc.problem().with_context(|| origin)?;
         Ok((name, sc, problem))
@@ -157,9 +175,12 @@ impl ScenarioArgs {
                 })?;
                 (b.clone(), sc)
             }
-            (None, None) => match &self.xodr {
-                Some(file) => xodr_scenario(file, self.preset.as_deref()),
-                None => (
+            (None, None) => match (&self.xodr, &self.commonroad) {
+                (Some(file), _) => map_scenario(file, self.preset.as_deref(), |r, f| r.xodr = f),
+                (None, Some(file)) => {
+                    map_scenario(file, self.preset.as_deref(), |r, f| r.commonroad = f)
+                }
+                (None, None) => (
                     "paper-uturn".to_string(),
                     builtin("paper-uturn").expect("built in"),
                 ),
@@ -168,17 +189,42 @@ impl ScenarioArgs {
         if let Some(p) = &self.preset {
             sc.vehicle.preset = Some(p.clone());
         }
-        let route_args = self.route.is_some()
-            || self.edges.is_some()
-            || self.start_s.is_some()
-            || self.length.is_some();
+        let route_args = self.route.is_some() || self.start_s.is_some() || self.length.is_some();
         if route_args && sc.road.xodr.is_none() {
             return Err(anyhow!(
-                "--route, --edges, --start-s and --length apply to OpenDRIVE roads only (--xodr FILE, or a scenario with road.xodr)"
+                "--route, --start-s and --length apply to OpenDRIVE roads only (--xodr FILE, or a scenario with road.xodr)"
+            ));
+        }
+        if self.edges.is_some() && sc.road.xodr.is_none() && sc.road.commonroad.is_none() {
+            return Err(anyhow!(
+                "--edges applies to OpenDRIVE and CommonRoad roads only (--xodr / --commonroad FILE, or a scenario with road.xodr / road.commonroad)"
             ));
         }
         if let Some(r) = &self.route {
             sc.road.route = Some(r.split(',').map(|s| s.trim().to_string()).collect());
+        }
+        let lanelet_args = self.lanelets.is_some() || self.obstacles.is_some();
+        if lanelet_args && sc.road.commonroad.is_none() {
+            return Err(anyhow!(
+                "--lanelets and --obstacles apply to CommonRoad roads only (--commonroad FILE, or a scenario with road.commonroad)"
+            ));
+        }
+        if let Some(l) = &self.lanelets {
+            let ids = l
+                .split(',')
+                .map(|s| {
+                    s.trim().parse::<i64>().map_err(|_| {
+                        anyhow!(
+                            "--lanelets: \"{}\" is not a lanelet id (integers, comma-separated)",
+                            s.trim()
+                        )
+                    })
+                })
+                .collect::<Result<Vec<i64>>>()?;
+            sc.road.lanelets = Some(ids);
+        }
+        if let Some(o) = &self.obstacles {
+            sc.road.obstacles = Some(o.clone());
         }
         if let Some(e) = &self.edges {
             sc.road.edges = Some(e.clone());
@@ -208,10 +254,14 @@ impl ScenarioArgs {
     }
 }
 
-/// A scenario planning on a route through `file` (the route itself is set by the caller):
-/// the preset's vehicle (default scania-24m) and objective j3 with K 0.45 (scania-24m) or
-/// 0.40 (cebon-17m).
-fn xodr_scenario(file: &std::path::Path, preset: Option<&str>) -> (String, Scenario) {
+/// A scenario planning on a route through the map `file` (`set` puts it into the road; the
+/// route itself is set by the caller): the preset's vehicle (default scania-24m) and
+/// objective j3 with K 0.45 (scania-24m) or 0.40 (cebon-17m).
+fn map_scenario(
+    file: &std::path::Path,
+    preset: Option<&str>,
+    set: impl FnOnce(&mut RoadSpec, Option<String>),
+) -> (String, Scenario) {
     let preset = preset.unwrap_or("scania-24m");
     let sc = Scenario {
         name: None,
@@ -219,9 +269,10 @@ fn xodr_scenario(file: &std::path::Path, preset: Option<&str>) -> (String, Scena
             preset: Some(preset.to_string()),
             ..Default::default()
         },
-        road: RoadSpec {
-            xodr: Some(file.display().to_string()),
-            ..Default::default()
+        road: {
+            let mut road = RoadSpec::default();
+            set(&mut road, Some(file.display().to_string()));
+            road
         },
         obstacles: Vec::new(),
         planner: PlannerSpec {
@@ -233,7 +284,7 @@ fn xodr_scenario(file: &std::path::Path, preset: Option<&str>) -> (String, Scena
     let name = file
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "xodr".into());
+        .unwrap_or_else(|| "map".into());
     (name, sc)
 }
 
@@ -262,6 +313,7 @@ pub fn main() -> i32 {
         Command::Report(a) => report::run(&a),
         Command::Scenarios { action } => scenarios::run(&action).map(|_| 0),
         Command::Xodr { action } => xodr::run(&action).map(|_| 0),
+        Command::Commonroad { action } => commonroad::run(&action).map(|_| 0),
     };
     match result {
         Ok(code) => code,

@@ -5,10 +5,12 @@
 //! offending value; TOML syntax and type errors carry the parser's line and column.
 
 mod builtin;
+mod commonroad;
 pub mod random;
 mod xodr;
 
 pub use builtin::{builtin, builtin_names, BUILTINS};
+pub use commonroad::{parse_lanelet_edges, parse_obstacles, CommonRoadRoad, FileObstacle};
 pub use xodr::{parse_edges, parse_route, XodrRoad};
 
 use crate::error::{Error, Result};
@@ -107,6 +109,15 @@ pub struct RoadSpec {
     /// Length of the route, m (lane-centre arc length; default: as far as it goes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub length: Option<f64>,
+    /// CommonRoad file, relative to the scenario file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub commonroad: Option<String>,
+    /// The CommonRoad route's lanelet ids (one id: follow unique successors).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lanelets: Option<Vec<i64>>,
+    /// Whether the CommonRoad file's static obstacles are used: `static` (default) or `none`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacles: Option<String>,
 }
 
 /// One entry of `road.segments`.
@@ -300,9 +311,30 @@ impl Scenario {
 
     /// The road, validated.
     pub fn road(&self) -> Result<Road> {
+        self.road_and_obstacles().map(|(road, _)| road)
+    }
+
+    /// The road and the obstacles its source brings (a CommonRoad file's static obstacles),
+    /// each with the name errors give it.
+    fn road_and_obstacles(&self) -> Result<(Road, Vec<(String, ObstacleSpec)>)> {
         let r = &self.road;
+        if r.commonroad.is_some() {
+            let c = self.commonroad_road()?;
+            let obstacles = c
+                .obstacles
+                .into_iter()
+                .map(|o| {
+                    (
+                        format!("road.commonroad staticObstacle {}", o.id),
+                        o.obstacle,
+                    )
+                })
+                .collect();
+            return Ok((c.road, obstacles));
+        }
+        commonroad::check_no_lanelet_fields(r)?;
         if r.xodr.is_some() {
-            return self.xodr_road().map(|x| x.road);
+            return self.xodr_road().map(|x| (x.road, Vec::new()));
         }
         xodr::check_no_route_fields(r)?;
         finite("road.start[0]", r.start[0])?;
@@ -377,12 +409,15 @@ impl Scenario {
             ));
         }
         let line = ReferenceLine::new((r.start[0], r.start[1]), r.heading, &specs);
-        Ok(Road::new(
-            line,
-            Widths::Constant {
-                left: r.left_width.unwrap_or(0.0),
-                right: r.right_width.unwrap_or(0.0),
-            },
+        Ok((
+            Road::new(
+                line,
+                Widths::Constant {
+                    left: r.left_width.unwrap_or(0.0),
+                    right: r.right_width.unwrap_or(0.0),
+                },
+            ),
+            Vec::new(),
         ))
     }
 
@@ -390,7 +425,7 @@ impl Scenario {
     /// through `planner`.
     pub fn problem(&self) -> Result<Problem> {
         let vehicle = self.vehicle()?;
-        let road = self.road()?;
+        let (road, source_obstacles) = self.road_and_obstacles()?;
         let pl = &self.planner;
         let objective = Objective::parse(&pl.objective).ok_or_else(|| {
             Error::invalid(
@@ -526,9 +561,12 @@ impl Scenario {
                 ));
             }
         }
-        let mut obstacles = Vec::with_capacity(self.obstacles.len());
+        let mut obstacles = Vec::with_capacity(self.obstacles.len() + source_obstacles.len());
         for (j, ob) in self.obstacles.iter().enumerate() {
-            obstacles.push(validate_obstacle(j, ob, &road)?);
+            obstacles.push(validate_obstacle(&format!("obstacles[{j}]"), ob, &road)?);
+        }
+        for (name, ob) in &source_obstacles {
+            obstacles.push(validate_obstacle(name, ob, &road)?);
         }
         Ok(Problem {
             road,
@@ -554,8 +592,8 @@ fn finite(field: &str, x: f64) -> Result<()> {
     }
 }
 
-fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacle> {
-    let field = format!("obstacles[{j}].polygon");
+fn validate_obstacle(name: &str, ob: &ObstacleSpec, road: &Road) -> Result<Obstacle> {
+    let field = format!("{name}.polygon");
     if ob.polygon.len() < 3 {
         return Err(Error::invalid(
             field,
@@ -565,7 +603,7 @@ fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacl
     for (k, p) in ob.polygon.iter().enumerate() {
         if !p[0].is_finite() || !p[1].is_finite() {
             return Err(Error::invalid(
-                format!("obstacles[{j}].polygon[{k}]"),
+                format!("{name}.polygon[{k}]"),
                 format!("vertex must be finite, got [{}, {}]", p[0], p[1]),
             ));
         }
@@ -593,50 +631,7 @@ fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacl
     if poly.unsigned_area() < 1e-6 {
         return Err(Error::invalid(field, "has zero area"));
     }
-    // Some part of the obstacle must lie on the road, or it constrains nothing: a vertex, a
-    // point of an edge (an obstacle wider than the road has no vertex on it), or a point of
-    // the reference line inside the polygon.
-    let on_road_point = |p: [f64; 2]| {
-        road.line
-            .project_global(p)
-            .is_some_and(|pr| pr.e <= road.left_width(pr.s) && pr.e >= -road.right_width(pr.s))
-    };
-    let mut on_road = ob.polygon.iter().any(|p| on_road_point(*p));
-    if !on_road {
-        let n = ob.polygon.len();
-        'edges: for k in 0..n {
-            let (a, b) = (ob.polygon[k], ob.polygon[(k + 1) % n]);
-            let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-            if !len.is_finite() {
-                continue;
-            }
-            // Bounded work per edge: each point costs a global projection.
-            let m = ((len / 0.5).ceil() as usize).clamp(1, 64);
-            for t in 1..m {
-                let u = t as f64 / m as f64;
-                if on_road_point([a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]) {
-                    on_road = true;
-                    break 'edges;
-                }
-            }
-        }
-    }
-    if !on_road {
-        // Only reference-line points inside the polygon's bounding box need the exact test.
-        use geo::{BoundingRect, Contains};
-        if let Some(bb) = poly.bounding_rect() {
-            let m = ((road.length() / 0.5).ceil() as usize).clamp(1, 1_000_000);
-            on_road = (0..=m).any(|j| {
-                let f = road.frame(road.length() * j as f64 / m as f64);
-                f.x >= bb.min().x
-                    && f.x <= bb.max().x
-                    && f.y >= bb.min().y
-                    && f.y <= bb.max().y
-                    && poly.contains(&geo::Point::new(f.x, f.y))
-            });
-        }
-    }
-    if !on_road {
+    if !on_road(&ob.polygon, road) {
         return Err(Error::invalid(
             field,
             "lies entirely outside the road (no part of it between the road edges)",
@@ -648,7 +643,7 @@ fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacl
         Some("right") => Some(Side::Right),
         Some(other) => {
             return Err(Error::invalid(
-                format!("obstacles[{j}].pass"),
+                format!("{name}.pass"),
                 format!("must be \"left\" or \"right\", got \"{other}\""),
             ))
         }
@@ -656,6 +651,54 @@ fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacl
     Ok(Obstacle {
         polygon: ob.polygon.clone(),
         pass,
+    })
+}
+
+/// Whether some part of the polygon lies on the road, between its edges: a vertex, a point
+/// of an edge (an obstacle wider than the road has no vertex on it), or a point of the
+/// reference line inside the polygon. An obstacle that is not constrains nothing.
+pub(crate) fn on_road(polygon: &[[f64; 2]], road: &Road) -> bool {
+    let on_road_point = |p: [f64; 2]| {
+        road.line
+            .project_global(p)
+            .is_some_and(|pr| pr.e <= road.left_width(pr.s) && pr.e >= -road.right_width(pr.s))
+    };
+    if polygon.iter().any(|p| on_road_point(*p)) {
+        return true;
+    }
+    let n = polygon.len();
+    for k in 0..n {
+        let (a, b) = (polygon[k], polygon[(k + 1) % n]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        if !len.is_finite() {
+            continue;
+        }
+        // Bounded work per edge: each point costs a global projection.
+        let m = ((len / 0.5).ceil() as usize).clamp(1, 64);
+        for t in 1..m {
+            let u = t as f64 / m as f64;
+            if on_road_point([a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]) {
+                return true;
+            }
+        }
+    }
+    // Only reference-line points inside the polygon's bounding box need the exact test.
+    use geo::{BoundingRect, Contains};
+    let poly = geo::Polygon::new(
+        geo::LineString::from(polygon.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+        vec![],
+    );
+    let Some(bb) = poly.bounding_rect() else {
+        return false;
+    };
+    let m = ((road.length() / 0.5).ceil() as usize).clamp(1, 1_000_000);
+    (0..=m).any(|j| {
+        let f = road.frame(road.length() * j as f64 / m as f64);
+        f.x >= bb.min().x
+            && f.x <= bb.max().x
+            && f.y >= bb.min().y
+            && f.y <= bb.max().y
+            && poly.contains(&geo::Point::new(f.x, f.y))
     })
 }
 

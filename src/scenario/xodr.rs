@@ -308,7 +308,7 @@ impl Scenario {
 }
 
 /// `file` relative to `base` (when given and `file` is relative).
-fn resolve(file: &str, base: Option<&Path>) -> PathBuf {
+pub(super) fn resolve(file: &str, base: Option<&Path>) -> PathBuf {
     let p = Path::new(file);
     match base {
         Some(b) if p.is_relative() => b.join(p),

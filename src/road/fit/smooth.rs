@@ -152,7 +152,6 @@ fn offset(u: f64, after: bool, h: f64, d: f64, phi: f64) -> (f64, f64) {
     (-d * f_step - phi * f_kink, -d * df_step - phi * df_kink)
 }
 
-
 /// Steps and kinks below these are round-off and left to the fit.
 const STEP_EPS: f64 = 1e-9;
 const KINK_EPS: f64 = 1e-9;

@@ -37,7 +37,6 @@ pub(super) fn limit_slope(s: &[f64], w: &mut [f64], slope: f64, side: EdgeSide) 
     out
 }
 
-
 /// Keeps the width stations needed to stay within `tol` of the linear interpolation of all of
 /// them (greedy), always keeping repeated stations (steps) and the ends.
 pub(super) fn thin(s: &[f64], l: &[f64], r: &[f64], tol: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
@@ -70,7 +69,6 @@ pub(super) fn thin(s: &[f64], l: &[f64], r: &[f64], tol: f64) -> (Vec<f64>, Vec<
     }
     (os, ol, or)
 }
-
 
 /// Longest run of width stations merged into one (keeps thinning linear in time).
 const MAX_THIN_RUN: usize = 400;
