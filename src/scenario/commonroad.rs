@@ -11,8 +11,10 @@
 //!
 //! The route's centre line (midpoints of the lanelet bounds) becomes the reference line,
 //! fitted by the clothoid fit shared with OpenDRIVE (`road::commonroad`). Static obstacles
-//! that reach into the drivable area become obstacles after those of `[[obstacles]]`; the
-//! others (beside the route) and all dynamic obstacles are listed in the notes and ignored.
+//! that reach into the drivable area become obstacles after those of `[[obstacles]]` (one
+//! per outline of a shape group); one wholly on one side of the centre line is passed on the
+//! other side. The others (beside the route) and all dynamic obstacles are listed in the
+//! notes and ignored.
 
 use super::{on_road, ObstacleSpec, RoadSpec, Scenario};
 use crate::error::{Error, Result};
@@ -266,8 +268,8 @@ impl Scenario {
                             id: o.id,
                             kind: o.kind.clone(),
                             obstacle: ObstacleSpec {
+                                pass: pass_side(&polygon, &road).map(str::to_string),
                                 polygon,
-                                pass: None,
                             },
                         });
                     }
@@ -288,6 +290,27 @@ impl Scenario {
             off_road,
             static_obstacles: use_static,
         })
+    }
+}
+
+/// The side to pass an obstacle that lies wholly on one side of the route's centre line: the
+/// other one (a car parked in the next lane is passed on the route's own side, not by
+/// crossing in front of it). `None` when it straddles the line; the planner then takes the
+/// wider gap.
+fn pass_side(polygon: &[[f64; 2]], road: &Road) -> Option<&'static str> {
+    let es: Vec<f64> = polygon
+        .iter()
+        .filter_map(|p| road.line.project_global(*p).map(|pr| pr.e))
+        .collect();
+    if es.len() < polygon.len() {
+        return None;
+    }
+    if es.iter().all(|&e| e > 0.0) {
+        Some("right")
+    } else if es.iter().all(|&e| e < 0.0) {
+        Some("left")
+    } else {
+        None
     }
 }
 
