@@ -5,8 +5,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use std::io::Write as _;
 use std::path::PathBuf;
-use tractrix::output::{read_path_csv, PATH_HEADER};
-use tractrix::verify;
+use tractrix::scenario::check_plan_text;
 
 #[derive(Args, Clone, Debug)]
 pub struct CheckArgs {
@@ -39,27 +38,9 @@ pub fn run(args: &CheckArgs) -> Result<i32> {
         ..Default::default()
     };
     let (name, _, problem) = sargs.problem()?;
-    let plan_path = plan_file;
-    let text = std::fs::read_to_string(&plan_path)
-        .with_context(|| format!("cannot read {}", plan_path.display()))?;
-    let origin = plan_path.display().to_string();
-    let plan = read_path_csv(&text, &origin)?;
-    // A non-finite number is unreadable, not a failed constraint: name where it is.
-    let columns: Vec<&str> = PATH_HEADER.split(',').collect();
-    for (i, p) in plan.samples.iter().enumerate() {
-        let values = p.csv_values();
-        if let Some(c) = values.iter().position(|x| !x.is_finite()) {
-            // Line numbers as in the file (header on line 1; blank lines aside).
-            bail!(
-                "{origin}: line {} (s = {}), column {}: {} is not a finite number",
-                i + 2,
-                p.s,
-                columns[c],
-                values[c]
-            );
-        }
-    }
-    let rep = verify::check_problem(&problem, &plan);
+    let text = std::fs::read_to_string(&plan_file)
+        .with_context(|| format!("cannot read {}", plan_file.display()))?;
+    let (plan, rep) = check_plan_text(&problem, &text, &plan_file.display().to_string())?;
     if args.json {
         let text = serde_json::to_string_pretty(&rep).context("cannot serialise the report")?;
         say(&text);

@@ -13,8 +13,9 @@ mod xodr;
 use anyhow::{anyhow, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
-use tractrix::ocp::Objective;
-use tractrix::scenario::{builtin, builtin_names, PlannerSpec, RoadSpec, Scenario, VehicleSpec};
+use tractrix::scenario::{
+    builtin, builtin_names, PlannerOverrides, PlannerSpec, RoadSpec, Scenario, VehicleSpec,
+};
 
 /// Exit code for a plan that is not a verified optimum (infeasible, iteration limit, ...).
 pub const EXIT_NOT_OPTIMAL: i32 = 2;
@@ -235,21 +236,14 @@ impl ScenarioArgs {
         if self.length.is_some() {
             sc.road.length = self.length;
         }
-        if let Some(o) = &self.objective {
-            if Objective::parse(o).is_none() {
-                return Err(anyhow!(
-                    "--objective: unknown objective \"{o}\" (known: j1..j5, {})",
-                    Objective::ALL.map(|o| o.name()).join(", ")
-                ));
-            }
-            sc.planner.objective = o.clone();
-        }
-        if let Some(k) = self.k {
-            sc.planner.k = k;
-        }
-        if let Some(ds) = self.ds {
-            sc.planner.ds = ds;
-        }
+        sc.apply(
+            &PlannerOverrides {
+                objective: self.objective.clone(),
+                k: self.k,
+                ds: self.ds,
+            },
+            "--",
+        )?;
         Ok((name, sc))
     }
 }

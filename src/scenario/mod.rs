@@ -6,11 +6,13 @@
 
 mod builtin;
 mod commonroad;
+mod overrides;
 pub mod random;
 mod xodr;
 
 pub use builtin::{builtin, builtin_names, BUILTINS};
 pub use commonroad::{parse_lanelet_edges, parse_obstacles, CommonRoadRoad, FileObstacle};
+pub use overrides::{check_plan_text, PlannerOverrides};
 pub use xodr::{parse_edges, parse_route, XodrRoad};
 
 use crate::error::{Error, Result};
