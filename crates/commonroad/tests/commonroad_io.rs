@@ -14,6 +14,7 @@ use std::process::Command;
 
 use common::{real_file, FILES};
 
+use serde_json::Value;
 use tractrix_commonroad::{parse_file, Point, Shape};
 
 fn python() -> Option<String> {
@@ -51,17 +52,25 @@ fn python() -> Option<String> {
     None
 }
 
-fn close(a: Point, b: &serde_like::Value) -> bool {
-    let (x, y) = (b.index(0).num(), b.index(1).num());
+/// The number at `v` (panics with the value when it is none: a dump in a form not expected).
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+fn array(v: &Value) -> &[Value] {
+    v.as_array()
+        .map(Vec::as_slice)
+        .unwrap_or_else(|| panic!("not an array: {v}"))
+}
+
+fn close(a: Point, b: &Value) -> bool {
+    let (x, y) = (num(&b[0]), num(&b[1]));
     (a[0] - x).abs() <= 1e-9 && (a[1] - y).abs() <= 1e-9
 }
 
 /// The same polygon up to where the ring starts, a closing vertex and orientation.
-fn same_ring(ours: &[Point], theirs: &[serde_like::Value]) -> bool {
-    let mut t: Vec<Point> = theirs
-        .iter()
-        .map(|v| [v.index(0).num(), v.index(1).num()])
-        .collect();
+fn same_ring(ours: &[Point], theirs: &[Value]) -> bool {
+    let mut t: Vec<Point> = theirs.iter().map(|v| [num(&v[0]), num(&v[1])]).collect();
     if t.len() > 1 && t.first() == t.last() {
         t.pop();
     }
@@ -126,13 +135,13 @@ fn lanelets_and_obstacles_equal_commonroad_io() {
             "{f}: {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        let theirs = serde_like::parse(&String::from_utf8_lossy(&out.stdout));
+        let theirs: Value = serde_json::from_slice(&out.stdout).unwrap();
         let map = parse_file(path).unwrap();
-        let lanelets = theirs.get("lanelets").array();
+        let lanelets = array(&theirs["lanelets"]);
         assert_eq!(lanelets.len(), map.lanelets.len(), "{f}");
         let mut vertices = 0;
         for l in lanelets {
-            let id = l.get("id").num() as i64;
+            let id = num(&l["id"]) as i64;
             let ours = map
                 .lanelet(id)
                 .unwrap_or_else(|| panic!("{f}: lanelet {id}"));
@@ -141,7 +150,7 @@ fn lanelets_and_obstacles_equal_commonroad_io() {
                 ("left", ours.left.clone()),
                 ("right", ours.right.clone()),
             ] {
-                let t = l.get(key).array();
+                let t = array(&l[key]);
                 assert_eq!(t.len(), pts.len(), "{f} lanelet {id} {key}");
                 for (a, b) in pts.iter().zip(t) {
                     assert!(close(*a, b), "{f} lanelet {id} {key}: {a:?} vs {b:?}");
@@ -149,29 +158,29 @@ fn lanelets_and_obstacles_equal_commonroad_io() {
                 }
             }
         }
-        let obstacles = theirs.get("static_obstacles").array();
+        let obstacles = array(&theirs["static_obstacles"]);
         assert_eq!(obstacles.len(), map.static_obstacles.len(), "{f}");
         for o in obstacles {
-            let id = o.get("id").num() as i64;
+            let id = num(&o["id"]) as i64;
             let ours = map.static_obstacles.iter().find(|x| x.id == id).unwrap();
             let occ = ours.occupancy();
             let outlines = occ.outlines();
-            let shapes = o.get("shapes").array();
+            let shapes = array(&o["shapes"]);
             assert_eq!(shapes.len(), outlines.len(), "{f} obstacle {id}");
             if let Shape::Circle { radius, center } = occ {
                 let s = &shapes[0];
                 assert!(
-                    (s.get("radius").num() - radius).abs() < 1e-12,
+                    (num(&s["radius"]) - radius).abs() < 1e-12,
                     "{f} obstacle {id}"
                 );
-                assert!(close(center, s.get("center")), "{f} obstacle {id} centre");
+                assert!(close(center, &s["center"]), "{f} obstacle {id} centre");
                 continue;
             }
             for (outline, s) in outlines.iter().zip(shapes) {
                 assert!(
-                    same_ring(outline, s.get("vertices").array()),
+                    same_ring(outline, array(&s["vertices"])),
                     "{f} obstacle {id}: {outline:?} vs {:?}",
-                    s.get("vertices")
+                    &s["vertices"]
                 );
             }
             if let Shape::Rectangle {
@@ -182,17 +191,15 @@ fn lanelets_and_obstacles_equal_commonroad_io() {
             } = occ
             {
                 let s = &shapes[0];
-                assert!((s.get("length").num() - length).abs() < 1e-12);
-                assert!((s.get("width").num() - width).abs() < 1e-12);
-                assert!(close(center, s.get("center")), "{f} obstacle {id} centre");
-                assert!((s.get("orientation").num() - orientation).abs() < 1e-12);
+                assert!((num(&s["length"]) - length).abs() < 1e-12);
+                assert!((num(&s["width"]) - width).abs() < 1e-12);
+                assert!(close(center, &s["center"]), "{f} obstacle {id} centre");
+                assert!((num(&s["orientation"]) - orientation).abs() < 1e-12);
             }
         }
-        let ids: Vec<i64> = theirs
-            .get("dynamic_obstacles")
-            .array()
+        let ids: Vec<i64> = array(&theirs["dynamic_obstacles"])
             .iter()
-            .map(|v| v.num() as i64)
+            .map(|v| num(v) as i64)
             .collect();
         assert_eq!(
             ids,
@@ -201,137 +208,18 @@ fn lanelets_and_obstacles_equal_commonroad_io() {
                 .map(|o| o.id)
                 .collect::<Vec<_>>()
         );
-        for p in theirs.get("planning_problems").array() {
-            let id = p.get("id").num() as i64;
+        for p in array(&theirs["planning_problems"]) {
+            let id = num(&p["id"]) as i64;
             let ours = map.planning_problems.iter().find(|x| x.id == id).unwrap();
             assert!(
-                close(ours.initial.pose.position, p.get("position")),
+                close(ours.initial.pose.position, &p["position"]),
                 "{f} problem {id}"
             );
-            assert!((ours.initial.pose.orientation - p.get("orientation").num()).abs() < 1e-12);
+            assert!((ours.initial.pose.orientation - num(&p["orientation"])).abs() < 1e-12);
         }
         eprintln!(
             "{f}: {vertices} lanelet vertices and {} static obstacles equal commonroad-io's",
             obstacles.len()
         );
-    }
-}
-
-/// A minimal JSON reader for the dump (the crate has no JSON dependency).
-mod serde_like {
-    #[derive(Debug, Clone)]
-    pub enum Value {
-        Num(f64),
-        Str(String),
-        Arr(Vec<Value>),
-        Obj(Vec<(String, Value)>),
-        Null,
-    }
-
-    impl Value {
-        pub fn get(&self, key: &str) -> &Value {
-            match self {
-                Value::Obj(v) => v
-                    .iter()
-                    .find(|(k, _)| k == key)
-                    .map(|(_, v)| v)
-                    .unwrap_or_else(|| panic!("no {key}")),
-                _ => panic!("not an object"),
-            }
-        }
-        pub fn array(&self) -> &[Value] {
-            match self {
-                Value::Arr(v) => v,
-                _ => panic!("not an array: {self:?}"),
-            }
-        }
-        pub fn index(&self, i: usize) -> &Value {
-            &self.array()[i]
-        }
-        pub fn num(&self) -> f64 {
-            match self {
-                Value::Num(x) => *x,
-                _ => panic!("not a number: {self:?}"),
-            }
-        }
-    }
-
-    pub fn parse(s: &str) -> Value {
-        let b = s.as_bytes();
-        let mut i = 0;
-        let v = value(b, &mut i);
-        v
-    }
-
-    fn ws(b: &[u8], i: &mut usize) {
-        while *i < b.len() && (b[*i] as char).is_whitespace() {
-            *i += 1;
-        }
-    }
-
-    fn value(b: &[u8], i: &mut usize) -> Value {
-        ws(b, i);
-        match b[*i] {
-            b'{' => {
-                *i += 1;
-                let mut out = Vec::new();
-                loop {
-                    ws(b, i);
-                    if b[*i] == b'}' {
-                        *i += 1;
-                        return Value::Obj(out);
-                    }
-                    let Value::Str(k) = value(b, i) else {
-                        panic!("key")
-                    };
-                    ws(b, i);
-                    *i += 1; // ':'
-                    let v = value(b, i);
-                    out.push((k, v));
-                    ws(b, i);
-                    if b[*i] == b',' {
-                        *i += 1;
-                    }
-                }
-            }
-            b'[' => {
-                *i += 1;
-                let mut out = Vec::new();
-                loop {
-                    ws(b, i);
-                    if b[*i] == b']' {
-                        *i += 1;
-                        return Value::Arr(out);
-                    }
-                    out.push(value(b, i));
-                    ws(b, i);
-                    if b[*i] == b',' {
-                        *i += 1;
-                    }
-                }
-            }
-            b'"' => {
-                *i += 1;
-                let start = *i;
-                while b[*i] != b'"' {
-                    *i += 1;
-                }
-                *i += 1;
-                Value::Str(String::from_utf8_lossy(&b[start..*i - 1]).into_owned())
-            }
-            b'n' => {
-                *i += 4;
-                Value::Null
-            }
-            _ => {
-                let start = *i;
-                while *i < b.len()
-                    && matches!(b[*i], b'0'..=b'9' | b'-' | b'+' | b'.' | b'e' | b'E')
-                {
-                    *i += 1;
-                }
-                Value::Num(std::str::from_utf8(&b[start..*i]).unwrap().parse().unwrap())
-            }
-        }
     }
 }
