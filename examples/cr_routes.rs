@@ -7,8 +7,8 @@
 //!
 //! Each scenario's `report.json`, `plan.svg`, `profiles.svg` and its plan go to `DIR/NAME/`
 //! (default `out/cr`): `path.csv` when verified, else `violating_path.csv`. With
-//! `--figures`, `FIGURES/NAME.svg` is `plan.svg` framed on the obstacles on the road (30 m
-//! around them) when there are any, else the whole plan, and `FIGURES/cr_network_*.svg`
+//! `--figures`, `FIGURES/NAME.svg` is `plan.svg` framed on the first obstacle on the road
+//! (30 m around it) when there is one, else the whole plan, and `FIGURES/cr_network_*.svg`
 //! draws each file read (`tractrix commonroad svg`).
 
 use std::path::{Path, PathBuf};
@@ -86,9 +86,9 @@ fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn st
         std::fs::create_dir_all(fig)?;
         let pts: Vec<[f64; 2]> = problem
             .obstacles
-            .iter()
-            .flat_map(|ob| ob.polygon.clone())
-            .collect();
+            .first()
+            .map(|ob| ob.polygon.clone())
+            .unwrap_or_default();
         if !pts.is_empty() {
             let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
             for p in &pts {
