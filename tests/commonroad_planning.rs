@@ -7,8 +7,8 @@
 use std::path::PathBuf;
 
 use tractrix::pipeline;
-use tractrix::road::commonroad::{road_from_lanelets, LaneletEdges};
 use tractrix::road::fit::FitOptions;
+use tractrix::road::source::commonroad::{road_from_lanelets, LaneletEdges};
 use tractrix::road::Road;
 use tractrix::scenario::Scenario;
 use tractrix::sqp::Settings;

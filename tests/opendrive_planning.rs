@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use tractrix::pipeline;
 use tractrix::road::fit::{EdgeSide, FitOptions, FittedRoad};
-use tractrix::road::opendrive::road_from_route;
+use tractrix::road::source::opendrive::road_from_route;
 use tractrix::scenario::{PlannerSpec, RoadSpec, Scenario, VehicleSpec};
 use tractrix::sqp::Settings;
 use tractrix_opendrive::{build_route, parse_str, Edges, LaneRef, RouteOptions, RouteSpec};

@@ -5,7 +5,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use tractrix::road::fit::FitOptions;
-use tractrix::road::opendrive::road_from_route;
+use tractrix::road::source::opendrive::road_from_route;
 use tractrix_opendrive::{build_route, network_info, network_svg, parse_str, LaneRef};
 use tractrix_opendrive::{RouteOptions, RouteSpec};
 

@@ -20,9 +20,9 @@ fn say(line: &str) {
 
 pub fn run(args: &PlanArgs) -> Result<i32> {
     let (name, scenario, problem) = args.scenario.problem()?;
-    if scenario.road.xodr.is_some() && !args.quiet {
-        for line in scenario.xodr_road()?.notes() {
-            println!("{line}");
+    if !args.quiet {
+        for line in scenario.road_notes()? {
+            say(&line);
         }
     }
     let qp = tractrix::qp::QpChoice::parse(&args.qp)

@@ -6,7 +6,7 @@ use clap::Subcommand;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use tractrix::road::fit::FitOptions;
-use tractrix::road::opendrive::road_from_route;
+use tractrix::road::source::opendrive::road_from_route;
 use tractrix::scenario::{parse_edges, parse_route};
 use tractrix_opendrive::{
     build_route, network_info, network_svg, parse_file, Network, RouteOptions,

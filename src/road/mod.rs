@@ -6,11 +6,10 @@
 //! joints. OpenDRIVE and CommonRoad routes (fitted by [`fit`]) and s-dependent widths enter
 //! through the same type.
 
-pub mod commonroad;
 pub mod fit;
-pub mod opendrive;
 pub mod polyline;
 mod segment;
+pub mod source;
 mod widths;
 
 pub use segment::Segment;

@@ -5,21 +5,23 @@
 //! offending value; TOML syntax and type errors carry the parser's line and column.
 
 mod builtin;
-mod commonroad;
 mod overrides;
 pub mod random;
+pub mod source;
 mod widths;
-mod xodr;
 
 pub use builtin::{builtin, builtin_names, BUILTINS};
-pub use commonroad::{parse_lanelet_edges, parse_obstacles, CommonRoadRoad, FileObstacle};
 pub use overrides::{check_plan_text, PlannerOverrides};
+pub use source::commonroad::{
+    parse_lanelet_edges, parse_obstacles, CommonRoadRoad, CommonRoadSource, FileObstacle,
+};
+pub use source::xodr::{parse_edges, parse_route, XodrRoad, XodrSource};
+pub use source::{RoadSource, SourceRoad};
 pub use widths::{road_widths, WidthSpec};
-pub use xodr::{parse_edges, parse_route, XodrRoad};
 
 use crate::error::{Error, Result};
 use crate::ocp::{Objective, Obstacle, Problem, Side, DEFAULT_MARGIN};
-use crate::road::{ReferenceLine, Road, SegmentSpec, Widths};
+use crate::road::{Road, SegmentSpec, Widths};
 use crate::vehicle::{Vehicle, PRESETS};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -78,9 +80,12 @@ pub struct VehicleSpec {
     pub max_curvature_rate: Option<f64>,
 }
 
-/// `[road]`: either a reference line of `segments` with widths (numbers or `[s, width]`
-/// stations, see [`WidthSpec`]), or a route
-/// through an OpenDRIVE file (`xodr`, `route`, ...; see `scenario::xodr`).
+/// `[road]` as written: one flat table (DESIGN "Scenario file") holding the fields of
+/// whichever source it describes: a reference line of `segments` with widths (numbers or
+/// `[s, width]` stations, see [`WidthSpec`]), a route through an OpenDRIVE file (`xodr`,
+/// `route`, ...) or through a CommonRoad file (`commonroad`, `lanelets`, ...).
+/// [`RoadSpec::source`] validates it into the [`RoadSource`] it describes; nothing else
+/// looks at which fields are set.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoadSpec {
@@ -102,7 +107,7 @@ pub struct RoadSpec {
     /// OpenDRIVE file, relative to the scenario file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub xodr: Option<String>,
-    /// Route through the OpenDRIVE file: `"ROAD:LANE"` strings (see `scenario::xodr`).
+    /// Route through the OpenDRIVE file: `"ROAD:LANE"` strings (see [`source::xodr`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub route: Option<Vec<String>>,
     /// Drivable area around the route's lane: `lane`, `carriageway` (default) or `road`.
@@ -316,95 +321,29 @@ impl Scenario {
 
     /// The road, validated.
     pub fn road(&self) -> Result<Road> {
-        self.road_and_obstacles().map(|(road, _)| road)
+        self.built_road().map(|b| b.road)
     }
 
-    /// The road and the obstacles its source brings (a CommonRoad file's static obstacles),
-    /// each with the name errors give it.
-    fn road_and_obstacles(&self) -> Result<(Road, Vec<(String, ObstacleSpec)>)> {
-        let r = &self.road;
-        if r.commonroad.is_some() {
-            let c = self.commonroad_road()?;
-            let obstacles = c
-                .obstacles
-                .into_iter()
-                .map(|o| {
-                    (
-                        format!("road.commonroad staticObstacle {}", o.id),
-                        o.obstacle,
-                    )
-                })
-                .collect();
-            return Ok((c.road, obstacles));
-        }
-        commonroad::check_no_lanelet_fields(r)?;
-        if r.xodr.is_some() {
-            return self.xodr_road().map(|x| (x.road, Vec::new()));
-        }
-        xodr::check_no_route_fields(r)?;
-        finite("road.start[0]", r.start[0])?;
-        finite("road.start[1]", r.start[1])?;
-        finite("road.heading", r.heading)?;
-        let widths = road_widths(r.left_width.as_ref(), r.right_width.as_ref())?;
-        if r.segments.is_empty() {
-            return Err(Error::invalid(
-                "road.segments",
-                "needs at least one segment",
-            ));
-        }
-        let mut specs = Vec::with_capacity(r.segments.len());
-        let mut total = 0.0;
-        for (j, seg) in r.segments.iter().enumerate() {
-            let spec = seg.spec();
-            let len = spec.length();
-            if !len.is_finite() || len <= 0.0 {
-                return Err(Error::invalid(
-                    format!("road.segments[{j}].length"),
-                    format!("must be a positive finite length, got {len}"),
-                ));
-            }
-            let (k0, k1) = spec.curvatures();
-            for (name, k) in [("curvature", k0), ("curvature_end", k1)] {
-                if !k.is_finite() {
-                    return Err(Error::invalid(
-                        format!("road.segments[{j}].{name}"),
-                        format!("must be finite, got {k}"),
-                    ));
-                }
-            }
-            // The road-aligned frame is defined only inside the centre of curvature.
-            let (lw, rw) = widest_over(&widths, total, total + len);
-            for k in [k0, k1] {
-                let inner = if k > 0.0 { lw } else { rw };
-                if k.abs() * inner >= 1.0 {
-                    let side = if k > 0.0 { "left_width" } else { "right_width" };
-                    return Err(Error::invalid(
-                        format!("road.segments[{j}]"),
-                        format!(
-                            "curvature {k} 1/m (radius {:.3} m) is tighter than the road's {side} {inner} m: the edge on the inside would pass through the centre of curvature (need |curvature| * width < 1)",
-                            1.0 / k.abs()
-                        ),
-                    ));
-                }
-            }
-            total += len;
-            specs.push(spec);
-        }
-        if !total.is_finite() {
-            return Err(Error::invalid(
-                "road.segments",
-                "total length is not finite",
-            ));
-        }
-        let line = ReferenceLine::new((r.start[0], r.start[1]), r.heading, &specs);
-        Ok((Road::new(line, widths), Vec::new()))
+    /// The road as its source builds it, with the source's obstacles and notes.
+    pub fn built_road(&self) -> Result<SourceRoad> {
+        self.road.source()?.build(self.base_dir.as_deref())
+    }
+
+    /// Notes on how the road was built (for a map: the route, its fit, the obstacles on it).
+    pub fn road_notes(&self) -> Result<Vec<String>> {
+        self.built_road().map(|b| b.notes)
     }
 
     /// The optimal-control problem, with command-line overrides applied by the caller
     /// through `planner`.
     pub fn problem(&self) -> Result<Problem> {
         let vehicle = self.vehicle()?;
-        let (road, source_obstacles) = self.road_and_obstacles()?;
+        let SourceRoad {
+            road,
+            obstacles: source_obstacles,
+            user_widths,
+            ..
+        } = self.built_road()?;
         let pl = &self.planner;
         let objective = Objective::parse(&pl.objective).ok_or_else(|| {
             Error::invalid(
@@ -527,9 +466,9 @@ impl Scenario {
             ));
         }
         // A road narrower than the vehicle (plus the margin on both sides) has no plan at
-        // all; say so before planning. (OpenDRIVE routes may narrow where a lane ends; their
+        // all; say so before planning. (Map routes may narrow where a lane ends; their
         // widths are the file's, and such a route ends infeasible with a diagnosis.)
-        if self.road.xodr.is_none() {
+        if user_widths {
             narrowest_fits(&road.widths, vehicle.width, margin)?;
         }
         let mut obstacles = Vec::with_capacity(self.obstacles.len() + source_obstacles.len());
@@ -553,20 +492,6 @@ impl Scenario {
             margin,
         })
     }
-}
-
-/// Largest left and right widths over `[a, b]` (piecewise linear: at the ends or a station).
-fn widest_over(widths: &Widths, a: f64, b: f64) -> (f64, f64) {
-    let mut w = (
-        widths.left(a).max(widths.left(b)),
-        widths.right(a).max(widths.right(b)),
-    );
-    if let Widths::Table { s, left, right } = widths {
-        for j in (0..s.len()).filter(|&j| s[j] > a && s[j] < b) {
-            w = (w.0.max(left[j]), w.1.max(right[j]));
-        }
-    }
-    w
 }
 
 /// Errors when the road is anywhere narrower than the vehicle plus the margin on both sides.
@@ -596,7 +521,7 @@ fn narrowest_fits(widths: &Widths, vehicle_width: f64, margin: f64) -> Result<()
     }
 }
 
-fn finite(field: &str, x: f64) -> Result<()> {
+pub(crate) fn finite(field: &str, x: f64) -> Result<()> {
     if x.is_finite() {
         Ok(())
     } else {

@@ -1,5 +1,5 @@
 //! CommonRoad routes as planner roads: the centre vertices of a lanelet route (midpoints of
-//! the bounds' vertices, `tractrix-commonroad`) become the same [`super::Road`] as every other
+//! the bounds' vertices, `tractrix-commonroad`) become the same [`crate::road::Road`] as every other
 //! source.
 //!
 //! 1. **Vertices.** The route's centre vertices, a vertex shared by two lanelets once,
@@ -12,15 +12,15 @@
 //!    of its lanelet: its own bounds (`edges = "lane"`) or the outer bounds over adjacent
 //!    lanelets of both directions (`"road"`), the bounds extended along their end segments
 //!    so that samples at lanelet ends still meet them.
-//! 4. **Fit.** The samples go to the clothoid fit shared with OpenDRIVE ([`super::fit`]);
+//! 4. **Fit.** The samples go to the clothoid fit shared with OpenDRIVE ([`crate::road::fit`]);
 //!    its ramps (width steps where a neighbour lanelet starts or ends) and inner-width
 //!    clipping apply as there.
 //!
 //! [`LaneletRoad::max_vertex_offset`] is the largest distance between the fitted reference
 //! line and any centre vertex of the file (thinned ones included).
 
-use super::fit::{fit_road, CentreLine, CentreSample, FitOptions, FittedRoad};
-use super::polyline::{distance_to, ray_distance, thin, unwrap_near, Spline};
+use super::super::fit::{fit_road, CentreLine, CentreSample, FitOptions, FittedRoad};
+use super::super::polyline::{distance_to, ray_distance, thin, unwrap_near, Spline};
 use crate::error::{Error, Result};
 use tractrix_commonroad::{Point, Route};
 

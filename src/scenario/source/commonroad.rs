@@ -10,18 +10,20 @@
 //! ```
 //!
 //! The route's centre line (midpoints of the lanelet bounds) becomes the reference line,
-//! fitted by the clothoid fit shared with OpenDRIVE (`road::commonroad`). Static obstacles
+//! fitted by the clothoid fit shared with OpenDRIVE (`road::source::commonroad`). Static obstacles
 //! that reach into the drivable area become obstacles after those of `[[obstacles]]` (one
 //! per outline of a shape group); one wholly on one side of the centre line is passed on the
 //! other side. The others (beside the route) and all dynamic obstacles are listed in the
 //! notes and ignored.
 
-use super::{on_road, ObstacleSpec, RoadSpec, Scenario};
+use super::xodr::resolve;
+use super::{RoadSource, RoadSpec, SourceRoad};
 use crate::error::{Error, Result};
-use crate::road::commonroad::{road_from_lanelets, LaneletEdges, LaneletRoad};
 use crate::road::fit::FitOptions;
+use crate::road::source::commonroad::{road_from_lanelets, LaneletEdges, LaneletRoad};
 use crate::road::Road;
-use std::path::PathBuf;
+use crate::scenario::{on_road, ObstacleSpec, Scenario};
+use std::path::{Path, PathBuf};
 use tractrix_commonroad::{build_route, parse_file, CommonRoad, Route};
 
 /// A static obstacle of the file as it entered the problem.
@@ -190,52 +192,26 @@ pub fn parse_obstacles(s: &str, field: &str) -> Result<bool> {
     }
 }
 
-/// Errors when CommonRoad fields are given without `commonroad`.
-pub(super) fn check_no_lanelet_fields(r: &RoadSpec) -> Result<()> {
-    for (name, given) in [
-        ("road.lanelets", r.lanelets.is_some()),
-        ("road.obstacles", r.obstacles.is_some()),
-    ] {
-        if given {
-            return Err(Error::invalid(name, "is only used with road.commonroad"));
-        }
-    }
-    Ok(())
+/// A CommonRoad lanelet route, validated: the file and how to build the route through it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CommonRoadSource {
+    /// The file as written (resolved against the scenario's directory when built).
+    pub file: String,
+    /// The route's lanelet ids.
+    pub lanelets: Vec<i64>,
+    /// The drivable area.
+    pub edges: LaneletEdges,
+    /// Whether the file's static obstacles are used.
+    pub use_static: bool,
 }
 
-impl Scenario {
-    /// The road of a CommonRoad scenario with its route, fit and obstacles; an error naming
-    /// the field when the scenario has no `road.commonroad` or its fields are wrong.
-    pub fn commonroad_road(&self) -> Result<CommonRoadRoad> {
-        let r = &self.road;
+impl CommonRoadSource {
+    /// Validates the CommonRoad fields of `[road]`; errors name the field.
+    pub fn from_spec(r: &RoadSpec) -> Result<CommonRoadSource> {
         let Some(file) = &r.commonroad else {
             return Err(Error::invalid("road.commonroad", "missing"));
         };
-        let mixed: Vec<&str> = [
-            ("road.left_width", r.left_width.is_some()),
-            ("road.right_width", r.right_width.is_some()),
-            ("road.segments", !r.segments.is_empty()),
-            ("road.start", r.start != [0.0, 0.0]),
-            ("road.heading", r.heading != 0.0),
-            ("road.xodr", r.xodr.is_some()),
-            ("road.route", r.route.is_some()),
-            ("road.start_s", r.start_s.is_some()),
-            ("road.length", r.length.is_some()),
-        ]
-        .iter()
-        .filter(|(_, g)| *g)
-        .map(|(n, _)| *n)
-        .collect();
-        if !mixed.is_empty() {
-            return Err(Error::invalid(
-                "road.commonroad",
-                format!(
-                    "cannot be combined with {}: a CommonRoad route gives the reference line and the widths",
-                    mixed.join(", ")
-                ),
-            ));
-        }
-        let Some(ids) = &r.lanelets else {
+        let Some(lanelets) = &r.lanelets else {
             return Err(Error::invalid(
                 "road.lanelets",
                 "missing: road.commonroad needs the route's lanelets, e.g. lanelets = [1]",
@@ -249,16 +225,26 @@ impl Scenario {
             Some(o) => parse_obstacles(o, "road.obstacles")?,
             None => true,
         };
-        let path = super::xodr::resolve(file, self.base_dir.as_deref());
+        Ok(CommonRoadSource {
+            file: file.clone(),
+            lanelets: lanelets.clone(),
+            edges,
+            use_static,
+        })
+    }
+
+    /// Reads the file, builds the route, fits the road and collects the obstacles on it.
+    pub fn load(&self, base_dir: Option<&Path>) -> Result<CommonRoadRoad> {
+        let path = resolve(&self.file, base_dir);
         let map = parse_file(&path)
             .map_err(|e| Error::invalid("road.commonroad", format!("{}: {e}", path.display())))?;
-        let route = build_route(&map, ids)
+        let route = build_route(&map, &self.lanelets)
             .map_err(|e| Error::invalid("road.lanelets", format!("{}: {e}", path.display())))?;
-        let lanelet_road = road_from_lanelets(&route, edges, &FitOptions::default())?;
+        let lanelet_road = road_from_lanelets(&route, self.edges, &FitOptions::default())?;
         let road = lanelet_road.fit.road.clone();
         let mut obstacles = Vec::new();
         let mut off_road = Vec::new();
-        if use_static {
+        if self.use_static {
             for o in &map.static_obstacles {
                 let mut any = false;
                 for polygon in o.occupancy().outlines() {
@@ -285,11 +271,43 @@ impl Scenario {
             map,
             route,
             lanelet_road,
-            edges,
+            edges: self.edges,
             obstacles,
             off_road,
-            static_obstacles: use_static,
+            static_obstacles: self.use_static,
         })
+    }
+
+    /// The road, its static obstacles (named `road.commonroad staticObstacle ID` in errors)
+    /// and the notes.
+    pub fn build(&self, base_dir: Option<&Path>) -> Result<SourceRoad> {
+        let c = self.load(base_dir)?;
+        Ok(SourceRoad {
+            notes: c.notes(),
+            obstacles: c
+                .obstacles
+                .iter()
+                .map(|o| {
+                    (
+                        format!("road.commonroad staticObstacle {}", o.id),
+                        o.obstacle.clone(),
+                    )
+                })
+                .collect(),
+            road: c.road,
+            user_widths: false,
+        })
+    }
+}
+
+impl Scenario {
+    /// The road of a CommonRoad scenario with its route, fit and obstacles; an error naming
+    /// the field when the scenario has no `road.commonroad` or its fields are wrong.
+    pub fn commonroad_road(&self) -> Result<CommonRoadRoad> {
+        match self.road.source()? {
+            RoadSource::CommonRoad(c) => c.load(self.base_dir.as_deref()),
+            _ => Err(Error::invalid("road.commonroad", "missing")),
+        }
     }
 }
 

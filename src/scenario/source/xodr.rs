@@ -18,14 +18,15 @@
 //! - `["ROAD:LANE", "ROAD:LANE", ...]`: exactly these lanes.
 //!
 //! The route's lane centre becomes the reference line and the chosen drivable area the
-//! s-dependent widths (`road::opendrive`). `start`, `heading`, `left_width`, `right_width`
+//! s-dependent widths (`road::source::opendrive`). `start`, `heading`, `left_width`, `right_width`
 //! and `segments` must not be given with `xodr`.
 
-use super::{RoadSpec, Scenario};
+use super::{RoadSource, RoadSpec, SourceRoad};
 use crate::error::{Error, Result};
 use crate::road::fit::{FitOptions, FittedRoad};
-use crate::road::opendrive::road_from_route;
+use crate::road::source::opendrive::road_from_route;
 use crate::road::Road;
+use crate::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use tractrix_opendrive::{
     build_route, parse_file, Edges, LaneRef, RouteLine, RouteOptions, RouteSpec,
@@ -219,56 +220,34 @@ pub fn parse_route(items: &[String], field: &str) -> Result<RouteSpec> {
     })
 }
 
-/// Errors when route fields are given without `xodr`.
-pub(super) fn check_no_route_fields(r: &RoadSpec) -> Result<()> {
-    for (name, given) in [
-        ("road.route", r.route.is_some()),
-        ("road.edges", r.edges.is_some()),
-        ("road.start_s", r.start_s.is_some()),
-        ("road.length", r.length.is_some()),
-    ] {
-        if given {
-            return Err(Error::invalid(name, "is only used with road.xodr"));
-        }
-    }
-    Ok(())
+/// An OpenDRIVE lane route, validated: the file and how to build the route through it.
+#[derive(Debug, Clone)]
+pub struct XodrSource {
+    /// The file as written (resolved against the scenario's directory when built).
+    pub file: String,
+    /// The route.
+    pub route: RouteSpec,
+    /// The drivable area.
+    pub edges: Edges,
+    /// Road s on the first road where the route starts, m.
+    pub start_s: Option<f64>,
+    /// Route length, m.
+    pub length: Option<f64>,
 }
 
-impl Scenario {
-    /// The road of an OpenDRIVE scenario with its route and fit; an error naming the field
-    /// when the scenario has no `road.xodr` or its route fields are wrong.
-    pub fn xodr_road(&self) -> Result<XodrRoad> {
-        let r = &self.road;
+impl XodrSource {
+    /// Validates the OpenDRIVE fields of `[road]`; errors name the field.
+    pub fn from_spec(r: &RoadSpec) -> Result<XodrSource> {
         let Some(file) = &r.xodr else {
             return Err(Error::invalid("road.xodr", "missing"));
         };
-        let mixed: Vec<&str> = [
-            ("road.left_width", r.left_width.is_some()),
-            ("road.right_width", r.right_width.is_some()),
-            ("road.segments", !r.segments.is_empty()),
-            ("road.start", r.start != [0.0, 0.0]),
-            ("road.heading", r.heading != 0.0),
-        ]
-        .iter()
-        .filter(|(_, g)| *g)
-        .map(|(n, _)| *n)
-        .collect();
-        if !mixed.is_empty() {
-            return Err(Error::invalid(
-                "road.xodr",
-                format!(
-                    "cannot be combined with {}: an OpenDRIVE route gives the reference line and the widths",
-                    mixed.join(", ")
-                ),
-            ));
-        }
         let Some(route) = &r.route else {
             return Err(Error::invalid(
                 "road.route",
                 "missing: road.xodr needs a route, e.g. route = [\"1:-1\"]",
             ));
         };
-        let spec = parse_route(route, "road.route")?;
+        let route = parse_route(route, "road.route")?;
         let edges = match &r.edges {
             Some(e) => parse_edges(e, "road.edges")?,
             None => Edges::Carriageway,
@@ -283,16 +262,27 @@ impl Scenario {
                 }
             }
         }
-        let path = resolve(file, self.base_dir.as_deref());
+        Ok(XodrSource {
+            file: file.clone(),
+            route,
+            edges,
+            start_s: r.start_s,
+            length: r.length,
+        })
+    }
+
+    /// Reads the file, builds the route and fits the road.
+    pub fn load(&self, base_dir: Option<&Path>) -> Result<XodrRoad> {
+        let path = resolve(&self.file, base_dir);
         let net = parse_file(&path)
             .map_err(|e| Error::invalid("road.xodr", format!("{}: {e}", path.display())))?;
         let opts = RouteOptions {
             step: ROUTE_STEP,
-            edges,
-            start_s: r.start_s,
-            max_length: r.length,
+            edges: self.edges,
+            start_s: self.start_s,
+            max_length: self.length,
         };
-        let line = build_route(&net, &spec, &opts)
+        let line = build_route(&net, &self.route, &opts)
             .map_err(|e| Error::invalid("road.route", format!("{}: {e}", path.display())))?;
         let fit = road_from_route(&line, &FitOptions::default()).map_err(|e| match e {
             Error::Invalid { message, .. } => Error::invalid("road.route", message),
@@ -305,10 +295,32 @@ impl Scenario {
             fit,
         })
     }
+
+    /// The road and the notes on its route and fit.
+    pub fn build(&self, base_dir: Option<&Path>) -> Result<SourceRoad> {
+        let x = self.load(base_dir)?;
+        Ok(SourceRoad {
+            notes: x.notes(),
+            road: x.road,
+            obstacles: Vec::new(),
+            user_widths: false,
+        })
+    }
+}
+
+impl Scenario {
+    /// The road of an OpenDRIVE scenario with its route and fit; an error naming the field
+    /// when the scenario has no `road.xodr` or its route fields are wrong.
+    pub fn xodr_road(&self) -> Result<XodrRoad> {
+        match self.road.source()? {
+            RoadSource::OpenDrive(x) => x.load(self.base_dir.as_deref()),
+            _ => Err(Error::invalid("road.xodr", "missing")),
+        }
+    }
 }
 
 /// `file` relative to `base` (when given and `file` is relative).
-pub(super) fn resolve(file: &str, base: Option<&Path>) -> PathBuf {
+pub(crate) fn resolve(file: &str, base: Option<&Path>) -> PathBuf {
     let p = Path::new(file);
     match base {
         Some(b) if p.is_relative() => b.join(p),

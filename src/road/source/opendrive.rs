@@ -1,8 +1,8 @@
 //! OpenDRIVE routes as planner roads: a [`RouteLine`] (lane-centre samples every <= 0.25 m
 //! from the `tractrix-opendrive` reader, with the record boundaries it crossed) is handed to
-//! the clothoid fit of [`super::fit`], which every map source shares.
+//! the clothoid fit of [`crate::road::fit`], which every map source shares.
 
-use super::fit::{fit_road, CentreJoint, CentreLine, CentreSample, FitOptions, FittedRoad};
+use super::super::fit::{fit_road, CentreJoint, CentreLine, CentreSample, FitOptions, FittedRoad};
 use crate::error::Result;
 use tractrix_opendrive::RouteLine;
 
