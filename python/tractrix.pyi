@@ -29,7 +29,8 @@ class Plan:
         """True only when every constraint was re-checked on the returned plan and holds."""
     @property
     def report(self) -> Dict[str, Any]:
-        """The report.json content."""
+        """The report.json content (``output::Report``; ``tractrix plan`` adds
+        ``violating``, ``plan_file`` and ``elastic_resolve``, which name its files)."""
     @property
     def path(self) -> Dict[str, npt.NDArray[np.float64]]:
         """The plan, one array per path.csv column (``s, x, y, heading, kappa, e_y, e_psi,
