@@ -116,9 +116,9 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
     for w in scenario.warnings() {
         eprintln!("warning: {w}");
     }
-    if scenario.road.xodr.is_some() && !args.quiet {
-        for line in scenario.xodr_road()?.notes() {
-            println!("{line}");
+    if !args.quiet {
+        for line in scenario.road_notes()? {
+            say(&line);
         }
     }
     let qp = QpChoice::parse(&args.qp)

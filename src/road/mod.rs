@@ -3,10 +3,13 @@
 //!
 //! Everything downstream (model, constraints, metrics) sees a road only through [`Road`]:
 //! `frame(s)`, `project_local`, `left_width(s)` / `right_width(s)` and the list of curvature
-//! joints. OpenDRIVE lanes and s-dependent widths enter through the same type.
+//! joints. OpenDRIVE and CommonRoad routes (fitted by [`fit`]) and s-dependent widths enter
+//! through the same type.
 
-pub mod opendrive;
+pub mod fit;
+pub mod polyline;
 mod segment;
+pub mod source;
 mod widths;
 
 pub use segment::Segment;

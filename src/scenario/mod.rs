@@ -5,18 +5,24 @@
 //! offending value; TOML syntax and type errors carry the parser's line and column.
 
 mod builtin;
+mod overrides;
 pub mod random;
 mod resolved;
+pub mod source;
 mod widths;
-mod xodr;
 
 pub use builtin::{builtin, builtin_names, BUILTINS};
+pub use overrides::{check_plan_text, PlannerOverrides};
+pub use source::commonroad::{
+    parse_lanelet_edges, parse_obstacles, CommonRoadRoad, CommonRoadSource, FileObstacle,
+};
+pub use source::xodr::{parse_edges, parse_route, XodrRoad, XodrSource};
+pub use source::{RoadSource, SourceRoad};
 pub use widths::{road_widths, WidthSpec};
-pub use xodr::{parse_edges, parse_route, XodrRoad};
 
 use crate::error::{Error, Result};
 use crate::ocp::{Objective, Obstacle, Problem, Side, DEFAULT_MARGIN};
-use crate::road::{ReferenceLine, Road, SegmentSpec, Widths};
+use crate::road::{Road, SegmentSpec, Widths};
 use crate::vehicle::{Vehicle, PRESETS};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -75,9 +81,12 @@ pub struct VehicleSpec {
     pub max_curvature_rate: Option<f64>,
 }
 
-/// `[road]`: either a reference line of `segments` with widths (numbers or `[s, width]`
-/// stations, see [`WidthSpec`]), or a route
-/// through an OpenDRIVE file (`xodr`, `route`, ...; see `scenario::xodr`).
+/// `[road]` as written: one flat table (DESIGN "Scenario file") holding the fields of
+/// whichever source it describes: a reference line of `segments` with widths (numbers or
+/// `[s, width]` stations, see [`WidthSpec`]), a route through an OpenDRIVE file (`xodr`,
+/// `route`, ...) or through a CommonRoad file (`commonroad`, `lanelets`, ...).
+/// [`RoadSpec::source`] validates it into the [`RoadSource`] it describes; nothing else
+/// looks at which fields are set.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoadSpec {
@@ -99,7 +108,7 @@ pub struct RoadSpec {
     /// OpenDRIVE file, relative to the scenario file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub xodr: Option<String>,
-    /// Route through the OpenDRIVE file: `"ROAD:LANE"` strings (see `scenario::xodr`).
+    /// Route through the OpenDRIVE file: `"ROAD:LANE"` strings (see [`source::xodr`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub route: Option<Vec<String>>,
     /// Drivable area around the route's lane: `lane`, `carriageway` (default) or `road`.
@@ -111,6 +120,15 @@ pub struct RoadSpec {
     /// Length of the route, m (lane-centre arc length; default: as far as it goes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub length: Option<f64>,
+    /// CommonRoad file, relative to the scenario file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub commonroad: Option<String>,
+    /// The CommonRoad route's lanelet ids (one id: follow unique successors).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lanelets: Option<Vec<i64>>,
+    /// Whether the CommonRoad file's static obstacles are used: `static` (default) or `none`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacles: Option<String>,
 }
 
 /// One entry of `road.segments`.
@@ -307,78 +325,17 @@ impl Scenario {
 
     /// The road, validated.
     pub fn road(&self) -> Result<Road> {
-        let r = &self.road;
-        if r.xodr.is_some() {
-            return self.xodr_road().map(|x| x.road);
-        }
-        xodr::check_no_route_fields(r)?;
-        finite("road.start[0]", r.start[0])?;
-        finite("road.start[1]", r.start[1])?;
-        finite("road.heading", r.heading)?;
-        if r.heading.abs() > 2.0 * std::f64::consts::PI {
-            return Err(Error::invalid(
-                "road.heading",
-                format!(
-                    "{} rad is more than a full turn; headings are in radians: was it given in degrees ({} deg = {:.4} rad)?",
-                    r.heading,
-                    r.heading,
-                    r.heading.to_radians()
-                ),
-            ));
-        }
-        let widths = road_widths(r.left_width.as_ref(), r.right_width.as_ref())?;
-        if r.segments.is_empty() {
-            return Err(Error::invalid(
-                "road.segments",
-                "needs at least one segment",
-            ));
-        }
-        let mut specs = Vec::with_capacity(r.segments.len());
-        let mut total = 0.0;
-        for (j, seg) in r.segments.iter().enumerate() {
-            let spec = seg.spec();
-            let len = spec.length();
-            if !len.is_finite() || len <= 0.0 {
-                return Err(Error::invalid(
-                    format!("road.segments[{j}].length"),
-                    format!("must be a positive finite length, got {len}"),
-                ));
-            }
-            let (k0, k1) = spec.curvatures();
-            for (name, k) in [("curvature", k0), ("curvature_end", k1)] {
-                if !k.is_finite() {
-                    return Err(Error::invalid(
-                        format!("road.segments[{j}].{name}"),
-                        format!("must be finite, got {k}"),
-                    ));
-                }
-            }
-            // The road-aligned frame is defined only inside the centre of curvature.
-            let (lw, rw) = widest_over(&widths, total, total + len);
-            for k in [k0, k1] {
-                let inner = if k > 0.0 { lw } else { rw };
-                if k.abs() * inner >= 1.0 {
-                    let side = if k > 0.0 { "left_width" } else { "right_width" };
-                    return Err(Error::invalid(
-                        format!("road.segments[{j}]"),
-                        format!(
-                            "curvature {k} 1/m (radius {:.3} m) is tighter than the road's {side} {inner} m: the edge on the inside would pass through the centre of curvature (need |curvature| * width < 1)",
-                            1.0 / k.abs()
-                        ),
-                    ));
-                }
-            }
-            total += len;
-            specs.push(spec);
-        }
-        if !total.is_finite() {
-            return Err(Error::invalid(
-                "road.segments",
-                "total length is not finite",
-            ));
-        }
-        let line = ReferenceLine::new((r.start[0], r.start[1]), r.heading, &specs);
-        Ok(Road::new(line, widths))
+        self.built_road().map(|b| b.road)
+    }
+
+    /// The road as its source builds it, with the source's obstacles and notes.
+    pub fn built_road(&self) -> Result<SourceRoad> {
+        self.road.source()?.build(self.base_dir.as_deref())
+    }
+
+    /// Notes on how the road was built (for a map: the route, its fit, the obstacles on it).
+    pub fn road_notes(&self) -> Result<Vec<String>> {
+        self.built_road().map(|b| b.notes)
     }
 
     /// Values that are valid but likely mistakes, one sentence each (printed as warnings).
@@ -398,7 +355,12 @@ impl Scenario {
     /// through `planner`.
     pub fn problem(&self) -> Result<Problem> {
         let vehicle = self.vehicle()?;
-        let road = self.road()?;
+        let SourceRoad {
+            road,
+            obstacles: source_obstacles,
+            user_widths,
+            ..
+        } = self.built_road()?;
         let pl = &self.planner;
         let objective = Objective::parse(&pl.objective).ok_or_else(|| {
             Error::invalid(
@@ -533,14 +495,17 @@ impl Scenario {
             ));
         }
         // A road narrower than the vehicle (plus the margin on both sides) has no plan at
-        // all; say so before planning. (OpenDRIVE routes may narrow where a lane ends; their
+        // all; say so before planning. (Map routes may narrow where a lane ends; their
         // widths are the file's, and such a route ends infeasible with a diagnosis.)
-        if self.road.xodr.is_none() {
+        if user_widths {
             narrowest_fits(&road.widths, vehicle.width, margin)?;
         }
-        let mut obstacles = Vec::with_capacity(self.obstacles.len());
+        let mut obstacles = Vec::with_capacity(self.obstacles.len() + source_obstacles.len());
         for (j, ob) in self.obstacles.iter().enumerate() {
-            obstacles.push(validate_obstacle(j, ob, &road)?);
+            obstacles.push(validate_obstacle(&format!("obstacles[{j}]"), ob, &road)?);
+        }
+        for (name, ob) in &source_obstacles {
+            obstacles.push(validate_obstacle(name, ob, &road)?);
         }
         Ok(Problem {
             road,
@@ -567,20 +532,6 @@ fn shortest_body(v: &Vehicle) -> f64 {
             front - rear
         })
         .fold(f64::INFINITY, f64::min)
-}
-
-/// Largest left and right widths over `[a, b]` (piecewise linear: at the ends or a station).
-fn widest_over(widths: &Widths, a: f64, b: f64) -> (f64, f64) {
-    let mut w = (
-        widths.left(a).max(widths.left(b)),
-        widths.right(a).max(widths.right(b)),
-    );
-    if let Widths::Table { s, left, right } = widths {
-        for j in (0..s.len()).filter(|&j| s[j] > a && s[j] < b) {
-            w = (w.0.max(left[j]), w.1.max(right[j]));
-        }
-    }
-    w
 }
 
 /// Errors when the road is anywhere narrower than the vehicle plus the margin on both sides.
@@ -643,7 +594,7 @@ fn break_long_array(line: &str) -> String {
     out
 }
 
-fn finite(field: &str, x: f64) -> Result<()> {
+pub(crate) fn finite(field: &str, x: f64) -> Result<()> {
     if x.is_finite() {
         Ok(())
     } else {
@@ -651,8 +602,8 @@ fn finite(field: &str, x: f64) -> Result<()> {
     }
 }
 
-fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacle> {
-    let field = format!("obstacles[{j}].polygon");
+fn validate_obstacle(name: &str, ob: &ObstacleSpec, road: &Road) -> Result<Obstacle> {
+    let field = format!("{name}.polygon");
     if ob.polygon.len() < 3 {
         return Err(Error::invalid(
             field,
@@ -662,7 +613,7 @@ fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacl
     for (k, p) in ob.polygon.iter().enumerate() {
         if !p[0].is_finite() || !p[1].is_finite() {
             return Err(Error::invalid(
-                format!("obstacles[{j}].polygon[{k}]"),
+                format!("{name}.polygon[{k}]"),
                 format!("vertex must be finite, got [{}, {}]", p[0], p[1]),
             ));
         }
@@ -690,50 +641,7 @@ fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacl
     if poly.unsigned_area() < 1e-6 {
         return Err(Error::invalid(field, "has zero area"));
     }
-    // Some part of the obstacle must lie on the road, or it constrains nothing: a vertex, a
-    // point of an edge (an obstacle wider than the road has no vertex on it), or a point of
-    // the reference line inside the polygon.
-    let on_road_point = |p: [f64; 2]| {
-        road.line
-            .project_global(p)
-            .is_some_and(|pr| pr.e <= road.left_width(pr.s) && pr.e >= -road.right_width(pr.s))
-    };
-    let mut on_road = ob.polygon.iter().any(|p| on_road_point(*p));
-    if !on_road {
-        let n = ob.polygon.len();
-        'edges: for k in 0..n {
-            let (a, b) = (ob.polygon[k], ob.polygon[(k + 1) % n]);
-            let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-            if !len.is_finite() {
-                continue;
-            }
-            // Bounded work per edge: each point costs a global projection.
-            let m = ((len / 0.5).ceil() as usize).clamp(1, 64);
-            for t in 1..m {
-                let u = t as f64 / m as f64;
-                if on_road_point([a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]) {
-                    on_road = true;
-                    break 'edges;
-                }
-            }
-        }
-    }
-    if !on_road {
-        // Only reference-line points inside the polygon's bounding box need the exact test.
-        use geo::{BoundingRect, Contains};
-        if let Some(bb) = poly.bounding_rect() {
-            let m = ((road.length() / 0.5).ceil() as usize).clamp(1, 1_000_000);
-            on_road = (0..=m).any(|j| {
-                let f = road.frame(road.length() * j as f64 / m as f64);
-                f.x >= bb.min().x
-                    && f.x <= bb.max().x
-                    && f.y >= bb.min().y
-                    && f.y <= bb.max().y
-                    && poly.contains(&geo::Point::new(f.x, f.y))
-            });
-        }
-    }
-    if !on_road {
+    if !on_road(&ob.polygon, road) {
         return Err(Error::invalid(
             field,
             "lies entirely outside the road (no part of it between the road edges)",
@@ -745,7 +653,7 @@ fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacl
         Some("right") => Some(Side::Right),
         Some(other) => {
             return Err(Error::invalid(
-                format!("obstacles[{j}].pass"),
+                format!("{name}.pass"),
                 format!("must be \"left\" or \"right\", got \"{other}\""),
             ))
         }
@@ -753,6 +661,54 @@ fn validate_obstacle(j: usize, ob: &ObstacleSpec, road: &Road) -> Result<Obstacl
     Ok(Obstacle {
         polygon: ob.polygon.clone(),
         pass,
+    })
+}
+
+/// Whether some part of the polygon lies on the road, between its edges: a vertex, a point
+/// of an edge (an obstacle wider than the road has no vertex on it), or a point of the
+/// reference line inside the polygon. An obstacle that is not constrains nothing.
+pub(crate) fn on_road(polygon: &[[f64; 2]], road: &Road) -> bool {
+    let on_road_point = |p: [f64; 2]| {
+        road.line
+            .project_global(p)
+            .is_some_and(|pr| pr.e <= road.left_width(pr.s) && pr.e >= -road.right_width(pr.s))
+    };
+    if polygon.iter().any(|p| on_road_point(*p)) {
+        return true;
+    }
+    let n = polygon.len();
+    for k in 0..n {
+        let (a, b) = (polygon[k], polygon[(k + 1) % n]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        if !len.is_finite() {
+            continue;
+        }
+        // Bounded work per edge: each point costs a global projection.
+        let m = ((len / 0.5).ceil() as usize).clamp(1, 64);
+        for t in 1..m {
+            let u = t as f64 / m as f64;
+            if on_road_point([a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]) {
+                return true;
+            }
+        }
+    }
+    // Only reference-line points inside the polygon's bounding box need the exact test.
+    use geo::{BoundingRect, Contains};
+    let poly = geo::Polygon::new(
+        geo::LineString::from(polygon.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+        vec![],
+    );
+    let Some(bb) = poly.bounding_rect() else {
+        return false;
+    };
+    let m = ((road.length() / 0.5).ceil() as usize).clamp(1, 1_000_000);
+    (0..=m).any(|j| {
+        let f = road.frame(road.length() * j as f64 / m as f64);
+        f.x >= bb.min().x
+            && f.x <= bb.max().x
+            && f.y >= bb.min().y
+            && f.y <= bb.max().y
+            && poly.contains(&geo::Point::new(f.x, f.y))
     })
 }
 

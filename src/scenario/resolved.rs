@@ -4,7 +4,8 @@
 //! stations, obstacles as polygons — so that a checker without a map reader re-checks a
 //! real-road plan against exactly the road that was planned on.
 
-use super::{xodr, RoadSpec, Scenario, SegmentFile, VehicleSpec, WidthSpec};
+use super::source::xodr;
+use super::{RoadSpec, Scenario, SegmentFile, VehicleSpec, WidthSpec};
 use crate::error::Result;
 use crate::road::{Road, Widths};
 use crate::vehicle::Vehicle;
