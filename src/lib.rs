@@ -34,3 +34,5 @@ pub mod qp;
 pub mod scenario;
 pub mod sqp;
 pub mod verify;
+pub mod viewer;
+pub mod widening;

@@ -1,16 +1,18 @@
 //! `tractrix check SCENARIO PLAN.csv`.
 
+use super::plan::{PLAN_FILE, RESOLVED_SCENARIO_FILE, SCENARIO_FILE, VIOLATING_PLAN_FILE};
 use super::ScenarioArgs;
-use anyhow::{bail, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use std::io::Write as _;
-use std::path::PathBuf;
-use tractrix::output::{read_path_csv, PATH_HEADER};
-use tractrix::verify;
+use std::path::{Path, PathBuf};
+use tractrix::scenario::check_plan_text;
 
 #[derive(Args, Clone, Debug)]
 pub struct CheckArgs {
-    /// `SCENARIO.toml PLAN.csv`, or just `PLAN.csv` with `--builtin`.
+    /// `SCENARIO.toml PLAN.csv`, or just `PLAN.csv` with `--builtin`, or the output
+    /// directory of `tractrix plan` (its scenario.resolved.toml or scenario.toml and its
+    /// path.csv or violating_path.csv).
     #[arg(num_args = 1..=2, required = true)]
     pub files: Vec<PathBuf>,
     /// A built-in scenario instead of a file.
@@ -26,12 +28,37 @@ fn say(line: &str) {
     let _ = writeln!(std::io::stdout(), "{line}");
 }
 
+/// The scenario and plan files of a plan directory: the resolved scenario when there is one
+/// (a map source, checked without the map), the valid plan before the violating one.
+fn plan_directory(dir: &Path) -> Result<(PathBuf, PathBuf)> {
+    let first = |names: &[&str]| names.iter().map(|n| dir.join(n)).find(|p| p.is_file());
+    let scenario = first(&[RESOLVED_SCENARIO_FILE, SCENARIO_FILE]).ok_or_else(|| {
+        anyhow!(
+            "{}: no {SCENARIO_FILE} in this directory (written by `tractrix plan --out DIR`)",
+            dir.display()
+        )
+    })?;
+    let plan = first(&[PLAN_FILE, VIOLATING_PLAN_FILE]).ok_or_else(|| {
+        anyhow!(
+            "{}: no {PLAN_FILE} or {VIOLATING_PLAN_FILE} in this directory",
+            dir.display()
+        )
+    })?;
+    Ok((scenario, plan))
+}
+
 pub fn run(args: &CheckArgs) -> Result<i32> {
     let (scenario_file, plan_file) = match (args.files.as_slice(), &args.builtin) {
+        ([dir], None) if dir.is_dir() => {
+            let (sc, plan) = plan_directory(dir)?;
+            (Some(sc), plan)
+        }
         ([plan], Some(_)) => (None, plan.clone()),
         ([sc, plan], None) => (Some(sc.clone()), plan.clone()),
         (_, Some(_)) => bail!("with --builtin give only the plan file"),
-        (_, None) => bail!("give the scenario file and the plan file (or --builtin NAME PLAN.csv)"),
+        (_, None) => bail!(
+            "give the scenario file and the plan file (or --builtin NAME PLAN.csv, or a plan directory)"
+        ),
     };
     let sargs = ScenarioArgs {
         scenario: scenario_file,
@@ -39,38 +66,21 @@ pub fn run(args: &CheckArgs) -> Result<i32> {
         ..Default::default()
     };
     let (name, _, problem) = sargs.problem()?;
-    let plan_path = plan_file;
-    let text = std::fs::read_to_string(&plan_path)
-        .with_context(|| format!("cannot read {}", plan_path.display()))?;
-    let origin = plan_path.display().to_string();
-    let plan = read_path_csv(&text, &origin)?;
-    // A non-finite number is unreadable, not a failed constraint: name where it is.
-    let columns: Vec<&str> = PATH_HEADER.split(',').collect();
-    for (i, p) in plan.samples.iter().enumerate() {
-        let values = p.csv_values();
-        if let Some(c) = values.iter().position(|x| !x.is_finite()) {
-            // Line numbers as in the file (header on line 1; blank lines aside).
-            bail!(
-                "{origin}: line {} (s = {}), column {}: {} is not a finite number",
-                i + 2,
-                p.s,
-                columns[c],
-                values[c]
-            );
-        }
-    }
-    let rep = verify::check_problem(&problem, &plan);
+    let text = std::fs::read_to_string(&plan_file)
+        .with_context(|| format!("cannot read {}", plan_file.display()))?;
+    let (plan, rep) = check_plan_text(&problem, &text, &plan_file.display().to_string())?;
     if args.json {
         let text = serde_json::to_string_pretty(&rep).context("cannot serialise the report")?;
         say(&text);
     } else {
         say(&format!(
-            "{name}: {} rows, {} poses tested; re-integration error {:.2e} m, {:.2e} rad; min clearance {:.3} m",
+            "{name}: {} rows, {} poses tested; re-integration error {:.2e} m, {:.2e} rad; min clearance {:.3} m (proved >= {:.3} m)",
             plan.samples.len(),
             rep.instants,
             rep.max_position_error,
             rep.max_heading_error,
-            rep.min_clearance
+            rep.min_clearance,
+            rep.min_clearance_proved
         ));
         if rep.ok {
             say("OK: kinematics, road edges, obstacles, curvature and rate limits all hold");

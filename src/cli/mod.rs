@@ -2,18 +2,21 @@
 
 mod bench;
 mod check;
+mod commonroad;
 mod compare;
 mod plan;
 mod report;
 mod scenarios;
 mod tune_k;
+mod widen;
 mod xodr;
 
 use anyhow::{anyhow, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
-use tractrix::ocp::Objective;
-use tractrix::scenario::{builtin, builtin_names, PlannerSpec, RoadSpec, Scenario, VehicleSpec};
+use tractrix::scenario::{
+    builtin, builtin_names, PlannerOverrides, PlannerSpec, RoadSpec, Scenario, VehicleSpec,
+};
 
 /// Exit code for a plan that is not a verified optimum (infeasible, iteration limit, ...).
 pub const EXIT_NOT_OPTIMAL: i32 = 2;
@@ -57,10 +60,19 @@ enum Command {
         #[command(subcommand)]
         action: scenarios::Action,
     },
+    /// The least outward moves of the road edges this method finds that make the road
+    /// plan optimal and verified: DIR/widening.csv, DIR/widened.toml, DIR/widening.svg,
+    /// the plan on the widened road and DIR/report.json.
+    Widen(widen::WidenArgs),
     /// Inspect OpenDRIVE (.xodr) files: `info`, `svg`, `route`.
     Xodr {
         #[command(subcommand)]
         action: xodr::Action,
+    },
+    /// Inspect CommonRoad (.xml) files: `info`, `svg`, `route`.
+    Commonroad {
+        #[command(subcommand)]
+        action: commonroad::Action,
     },
 }
 
@@ -75,10 +87,21 @@ pub struct ScenarioArgs {
     /// Plan on a route through an OpenDRIVE file instead of a scenario (needs --route).
     #[arg(long, conflicts_with_all = ["scenario", "builtin"], requires = "route")]
     pub xodr: Option<PathBuf>,
+    /// Plan on a lanelet route through a CommonRoad file instead of a scenario (needs
+    /// --lanelets).
+    #[arg(long, conflicts_with_all = ["scenario", "builtin", "xodr"], requires = "lanelets")]
+    pub commonroad: Option<PathBuf>,
+    /// CommonRoad route: lanelet ids, comma-separated (one id follows unique successors).
+    #[arg(long)]
+    pub lanelets: Option<String>,
+    /// Whether a CommonRoad file's static obstacles are used: static or none.
+    #[arg(long)]
+    pub obstacles: Option<String>,
     /// OpenDRIVE route: ROAD:LANE to follow, or ROAD:LANE,ROAD,... / ROAD:LANE,ROAD:LANE,...
     #[arg(long)]
     pub route: Option<String>,
-    /// Drivable area around an OpenDRIVE route: lane, carriageway or road.
+    /// Drivable area around a route: lane, carriageway or road (OpenDRIVE); lane or road
+    /// (CommonRoad).
     #[arg(long)]
     pub edges: Option<String>,
     /// Road s on the route's first road where it starts, m.
@@ -119,6 +142,10 @@ pub struct PlanArgs {
     /// (stage-wise interior point).
     #[arg(long, default_value = tractrix::qp::QpChoice::default().name(), value_parser = ["clarabel", "riccati"])]
     pub qp: String,
+    /// Draw the road width as a dimension line in plan.svg at these arc lengths, m
+    /// (comma-separated, e.g. `--dimensions 20,60`).
+    #[arg(long, value_delimiter = ',')]
+    pub dimensions: Vec<f64>,
 }
 
 impl ScenarioArgs {
@@ -126,11 +153,12 @@ impl ScenarioArgs {
     /// are prefixed with the scenario's origin (file path or `--builtin NAME`).
     pub fn problem(&self) -> Result<(String, Scenario, tractrix::ocp::Problem)> {
         let (name, sc) = self.load()?;
-        let origin = match (&self.scenario, &self.builtin, &self.xodr) {
-            (Some(p), _, _) => p.display().to_string(),
-            (None, Some(b), _) => format!("--builtin {b}"),
-            (None, None, Some(x)) => format!("--xodr {}", x.display()),
-            (None, None, None) => "--builtin paper-uturn".to_string(),
+        let origin = match (&self.scenario, &self.builtin, &self.xodr, &self.commonroad) {
+            (Some(p), ..) => p.display().to_string(),
+            (None, Some(b), ..) => format!("--builtin {b}"),
+            (None, None, Some(x), _) => format!("--xodr {}", x.display()),
+            (None, None, None, Some(c)) => format!("--commonroad {}", c.display()),
+            (None, None, None, None) => "--builtin paper-uturn".to_string(),
         };
         let problem = sc.problem().with_context(|| origin)?;
         Ok((name, sc, problem))
@@ -157,9 +185,12 @@ impl ScenarioArgs {
                 })?;
                 (b.clone(), sc)
             }
-            (None, None) => match &self.xodr {
-                Some(file) => xodr_scenario(file, self.preset.as_deref()),
-                None => (
+            (None, None) => match (&self.xodr, &self.commonroad) {
+                (Some(file), _) => map_scenario(file, self.preset.as_deref(), |r, f| r.xodr = f),
+                (None, Some(file)) => {
+                    map_scenario(file, self.preset.as_deref(), |r, f| r.commonroad = f)
+                }
+                (None, None) => (
                     "paper-uturn".to_string(),
                     builtin("paper-uturn").expect("built in"),
                 ),
@@ -168,17 +199,42 @@ impl ScenarioArgs {
         if let Some(p) = &self.preset {
             sc.vehicle.preset = Some(p.clone());
         }
-        let route_args = self.route.is_some()
-            || self.edges.is_some()
-            || self.start_s.is_some()
-            || self.length.is_some();
+        let route_args = self.route.is_some() || self.start_s.is_some() || self.length.is_some();
         if route_args && sc.road.xodr.is_none() {
             return Err(anyhow!(
-                "--route, --edges, --start-s and --length apply to OpenDRIVE roads only (--xodr FILE, or a scenario with road.xodr)"
+                "--route, --start-s and --length apply to OpenDRIVE roads only (--xodr FILE, or a scenario with road.xodr)"
+            ));
+        }
+        if self.edges.is_some() && sc.road.xodr.is_none() && sc.road.commonroad.is_none() {
+            return Err(anyhow!(
+                "--edges applies to OpenDRIVE and CommonRoad roads only (--xodr / --commonroad FILE, or a scenario with road.xodr / road.commonroad)"
             ));
         }
         if let Some(r) = &self.route {
             sc.road.route = Some(r.split(',').map(|s| s.trim().to_string()).collect());
+        }
+        let lanelet_args = self.lanelets.is_some() || self.obstacles.is_some();
+        if lanelet_args && sc.road.commonroad.is_none() {
+            return Err(anyhow!(
+                "--lanelets and --obstacles apply to CommonRoad roads only (--commonroad FILE, or a scenario with road.commonroad)"
+            ));
+        }
+        if let Some(l) = &self.lanelets {
+            let ids = l
+                .split(',')
+                .map(|s| {
+                    s.trim().parse::<i64>().map_err(|_| {
+                        anyhow!(
+                            "--lanelets: \"{}\" is not a lanelet id (integers, comma-separated)",
+                            s.trim()
+                        )
+                    })
+                })
+                .collect::<Result<Vec<i64>>>()?;
+            sc.road.lanelets = Some(ids);
+        }
+        if let Some(o) = &self.obstacles {
+            sc.road.obstacles = Some(o.clone());
         }
         if let Some(e) = &self.edges {
             sc.road.edges = Some(e.clone());
@@ -189,29 +245,26 @@ impl ScenarioArgs {
         if self.length.is_some() {
             sc.road.length = self.length;
         }
-        if let Some(o) = &self.objective {
-            if Objective::parse(o).is_none() {
-                return Err(anyhow!(
-                    "--objective: unknown objective \"{o}\" (known: j1..j5, {})",
-                    Objective::ALL.map(|o| o.name()).join(", ")
-                ));
-            }
-            sc.planner.objective = o.clone();
-        }
-        if let Some(k) = self.k {
-            sc.planner.k = k;
-        }
-        if let Some(ds) = self.ds {
-            sc.planner.ds = ds;
-        }
+        sc.apply(
+            &PlannerOverrides {
+                objective: self.objective.clone(),
+                k: self.k,
+                ds: self.ds,
+            },
+            "--",
+        )?;
         Ok((name, sc))
     }
 }
 
-/// A scenario planning on a route through `file` (the route itself is set by the caller):
-/// the preset's vehicle (default scania-24m) and objective j3 with K 0.45 (scania-24m) or
-/// 0.40 (cebon-17m).
-fn xodr_scenario(file: &std::path::Path, preset: Option<&str>) -> (String, Scenario) {
+/// A scenario planning on a route through the map `file` (`set` puts it into the road; the
+/// route itself is set by the caller): the preset's vehicle (default scania-24m) and
+/// objective j3 with K 0.45 (scania-24m) or 0.40 (cebon-17m).
+fn map_scenario(
+    file: &std::path::Path,
+    preset: Option<&str>,
+    set: impl FnOnce(&mut RoadSpec, Option<String>),
+) -> (String, Scenario) {
     let preset = preset.unwrap_or("scania-24m");
     let sc = Scenario {
         name: None,
@@ -219,9 +272,10 @@ fn xodr_scenario(file: &std::path::Path, preset: Option<&str>) -> (String, Scena
             preset: Some(preset.to_string()),
             ..Default::default()
         },
-        road: RoadSpec {
-            xodr: Some(file.display().to_string()),
-            ..Default::default()
+        road: {
+            let mut road = RoadSpec::default();
+            set(&mut road, Some(file.display().to_string()));
+            road
         },
         obstacles: Vec::new(),
         planner: PlannerSpec {
@@ -233,7 +287,7 @@ fn xodr_scenario(file: &std::path::Path, preset: Option<&str>) -> (String, Scena
     let name = file
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "xodr".into());
+        .unwrap_or_else(|| "map".into());
     (name, sc)
 }
 
@@ -252,6 +306,7 @@ pub fn main() -> i32 {
         quiet: false,
         allow_violation: false,
         qp: tractrix::qp::QpChoice::default().name().to_string(),
+        dimensions: Vec::new(),
     }));
     let result = match command {
         Command::Plan(a) => plan::run(&a),
@@ -260,8 +315,10 @@ pub fn main() -> i32 {
         Command::Compare(a) => compare::run(&a),
         Command::TuneK(a) => tune_k::run(&a),
         Command::Report(a) => report::run(&a),
+        Command::Widen(a) => widen::run(&a),
         Command::Scenarios { action } => scenarios::run(&action).map(|_| 0),
         Command::Xodr { action } => xodr::run(&action).map(|_| 0),
+        Command::Commonroad { action } => commonroad::run(&action).map(|_| 0),
     };
     match result {
         Ok(code) => code,
