@@ -191,8 +191,8 @@ pub fn builtin(name: &str) -> Option<Scenario> {
                 road: RoadSpec {
                     start: [0.0, 0.0],
                     heading: 0.0,
-                    left_width: Some(1.75 + 3.5),
-                    right_width: Some(1.75),
+                    left_width: Some((1.75 + 3.5).into()),
+                    right_width: Some(1.75.into()),
                     segments: vec![
                         SegmentFile::Line { length: 40.0 },
                         SegmentFile::Arc {
