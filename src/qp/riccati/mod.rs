@@ -93,6 +93,14 @@ pub struct RiccatiBackend {
 }
 
 impl RiccatiBackend {
+    /// A backend with the given settings.
+    pub fn with_settings(settings: IpmSettings) -> RiccatiBackend {
+        RiccatiBackend {
+            settings,
+            ..RiccatiBackend::default()
+        }
+    }
+
     /// Why the last solve returned [`QpStatus::Failed`], when it was something specific.
     pub fn last_failure(&self) -> Option<&'static str> {
         self.failure
