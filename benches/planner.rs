@@ -4,7 +4,9 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use tractrix::ocp::{Evaluation, Evaluator, Objective};
-use tractrix::qp::{ClarabelBackend, QpBackend, QpChoice, QpSolution, RiccatiBackend};
+use tractrix::qp::{
+    ClarabelBackend, IpmSettings, QpBackend, QpChoice, RiccatiBackend, StageSolution,
+};
 use tractrix::scenario::builtin;
 use tractrix::sqp::{self, initial_guess, Settings, Subproblem};
 
@@ -17,7 +19,7 @@ fn qp_kernels(c: &mut Criterion) {
     let evaluator = Evaluator::new(&problem).skipping_far_points(settings.activation_distance);
     let mut ev = Evaluation::default();
     evaluator.evaluate(&initial_guess(&problem), true, &mut ev);
-    let mut sub = Subproblem::new(&problem);
+    let mut sub = Subproblem::new();
     let (delta, mu) = (settings.initial_trust, settings.penalty);
     // Assembled once here too: the assembly bench may be filtered out.
     sub.assemble(&problem, &evaluator, &ev, delta, mu, &settings);
@@ -25,22 +27,24 @@ fn qp_kernels(c: &mut Criterion) {
         b.iter(|| sub.assemble(&problem, &evaluator, black_box(&ev), delta, mu, &settings))
     });
     let qp = sub.qp();
-    let mut out = QpSolution::default();
+    let mut out = StageSolution::default();
     let mut g = c.benchmark_group("qp solve paper-uturn j3 first QP");
     g.sample_size(20);
     g.bench_function("clarabel", |b| {
         let mut be = ClarabelBackend::default();
-        b.iter(|| be.solve(black_box(&qp), &mut out))
+        b.iter(|| be.solve(black_box(qp), &mut out, None))
     });
     g.bench_function("riccati", |b| {
         // Cold: solving the same QP again would start warm from its own solution.
-        let mut be = RiccatiBackend::standalone();
-        be.warm_start = false;
-        b.iter(|| be.solve(black_box(&qp), &mut out))
+        let mut be = RiccatiBackend::with_settings(IpmSettings {
+            warm_start: false,
+            ..IpmSettings::default()
+        });
+        b.iter(|| be.solve(black_box(qp), &mut out, None))
     });
     g.bench_function("riccati warm from its own solution", |b| {
-        let mut be = RiccatiBackend::standalone();
-        b.iter(|| be.solve(black_box(&qp), &mut out))
+        let mut be = RiccatiBackend::default();
+        b.iter(|| be.solve(black_box(qp), &mut out, None))
     });
     g.finish();
 }
@@ -74,7 +78,8 @@ fn kernels(c: &mut Criterion) {
 }
 
 /// The cases of `tractrix bench`: every paper scenario with every objective (the obstacle
-/// scenario with j3) with the default backend, and the first three with Clarabel too.
+/// scenario with j3) and the tight junction with every objective, with the default backend,
+/// and three of them with Clarabel too.
 fn plans(c: &mut Criterion) {
     let mut g = c.benchmark_group("plan");
     g.sample_size(10);
@@ -83,6 +88,7 @@ fn plans(c: &mut Criterion) {
         cases.extend(Objective::ALL.iter().map(|&o| (name, o)));
     }
     cases.push(("paper-obstacles", Objective::WeightedCentering));
+    cases.extend(Objective::ALL.iter().map(|&o| ("junction-right90", o)));
     for (name, objective) in cases {
         let mut problem = builtin(name).unwrap().problem().unwrap();
         problem.objective = objective;

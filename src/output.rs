@@ -116,6 +116,12 @@ pub struct Report {
     pub qp_iterations: u64,
     /// Planning time, s (no I/O).
     pub solve_time_s: f64,
+    /// QPs the default backend handed to the reference backend (DESIGN "Bounded time"). The
+    /// stage-wise interior-point method has no fallback path, so this is 0 by construction;
+    /// the field stays for the readers of the contract.
+    pub qp_fallbacks: u64,
+    /// Where the time went, s.
+    pub solve_time_split: SolveTimeSplit,
     /// `J_e + J_kappa`.
     pub cost: f64,
     /// `J_e`.
@@ -170,6 +176,19 @@ pub struct Report {
     /// set by [`Report::with_provenance`].
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<Provenance>,
+}
+
+/// `solve_time_split` of `report.json`, s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SolveTimeSplit {
+    /// Rollouts, Jacobians, body-point projections and the objective.
+    pub evaluate: f64,
+    /// Writing the stage QPs.
+    pub assemble: f64,
+    /// Inside the QP backend.
+    pub qp: f64,
+    /// The independent check of the returned plan.
+    pub verify: f64,
 }
 
 /// Where a plan came from: enough to reproduce it.
@@ -279,6 +298,13 @@ impl Report {
             sqp_iterations: o.solution.iterations,
             qp_iterations: o.solution.qp_iterations,
             solve_time_s: o.solution.solve_time_s,
+            qp_fallbacks: 0,
+            solve_time_split: SolveTimeSplit {
+                evaluate: o.solution.timing.evaluate_s,
+                assemble: o.solution.timing.assemble_s,
+                qp: o.solution.timing.qp_s,
+                verify: o.verify_time_s,
+            },
             cost: o.solution.cost,
             cost_e: o.solution.j_e,
             cost_kappa: o.solution.j_kappa,

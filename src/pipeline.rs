@@ -4,10 +4,11 @@
 use crate::ocp::{Corridor, Evaluation, Evaluator, ObstacleInfo, Problem};
 use crate::plan::Plan;
 use crate::qp::{QpBackend, QpChoice};
-use crate::sqp::{self, Settings, Solution, Status};
+use crate::sqp::{self, Observer, Settings, Solution, Status};
 use crate::verify::{self, CheckReport};
 use crate::{metrics, metrics::Metrics};
 use serde::Serialize;
+use std::time::Instant;
 
 /// One stretch of a violated constraint (DESIGN `diagnosis`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -50,16 +51,28 @@ pub struct Outcome {
     pub point_spacing: f64,
     /// True when the result comes from the capped-penalty elastic re-solve of [`run_with`].
     pub elastic_resolve: bool,
+    /// Wall time of the independent check, s.
+    pub verify_time_s: f64,
 }
 
 /// Plans with the default QP backend ([`QpChoice::default`]).
 pub fn run(problem: &Problem, settings: &Settings) -> Outcome {
-    run_qp(problem, settings, QpChoice::default())
+    run_observed(problem, settings, &mut |_| {})
+}
+
+/// [`run`], reporting every SQP iteration to `observer` (progress inside long plans).
+pub fn run_observed(problem: &Problem, settings: &Settings, observer: Observer<'_>) -> Outcome {
+    run_with(
+        problem,
+        settings,
+        QpChoice::default().backend().as_mut(),
+        observer,
+    )
 }
 
 /// Plans with a fresh backend of the chosen kind.
 pub fn run_qp(problem: &Problem, settings: &Settings, qp: QpChoice) -> Outcome {
-    run_with(problem, settings, qp.backend().as_mut())
+    run_with(problem, settings, qp.backend().as_mut(), &mut |_| {})
 }
 
 /// Largest penalty weight of the elastic re-solve, see [`run_with`].
@@ -75,22 +88,34 @@ pub const ELASTIC_PENALTY: f64 = 1e6;
 /// `optimal` when a plan exists and `infeasible` (a stationary point of the violation) when
 /// not. Its result replaces the first only when it reaches one of those verdicts; iterations
 /// and solve times of both solves are added.
-pub fn run_with(problem: &Problem, settings: &Settings, backend: &mut dyn QpBackend) -> Outcome {
-    let mut solution = sqp::solve(problem, settings, backend);
+pub fn run_with(
+    problem: &Problem,
+    settings: &Settings,
+    backend: &mut dyn QpBackend,
+    observer: Observer<'_>,
+) -> Outcome {
+    let started = Instant::now();
+    let mut solution = sqp::solve_observed(problem, settings, backend, observer);
     let mut resolved = false;
     let undecided = matches!(solution.status, Status::QpFailure | Status::MaxIterations)
         && (solution.violation_max > settings.tol_violation || solution.violation_max.is_nan());
-    if undecided && settings.max_penalty > ELASTIC_PENALTY {
+    // The re-solve shares the run's deadline.
+    let remaining = settings
+        .max_time
+        .map(|t| (t - started.elapsed().as_secs_f64()).max(0.0));
+    if undecided && settings.max_penalty > ELASTIC_PENALTY && remaining != Some(0.0) {
         let elastic = Settings {
             penalty: settings.penalty.min(ELASTIC_PENALTY),
             max_penalty: ELASTIC_PENALTY,
+            max_time: remaining,
             ..settings.clone()
         };
-        let mut second = sqp::solve(problem, &elastic, backend);
+        let mut second = sqp::solve_observed(problem, &elastic, backend, observer);
         if matches!(second.status, Status::Optimal | Status::Infeasible) {
             second.iterations += solution.iterations;
             second.qp_iterations += solution.qp_iterations;
             second.solve_time_s += solution.solve_time_s;
+            second.timing.add(&solution.timing);
             solution = second;
             resolved = true;
         }
@@ -102,6 +127,7 @@ pub fn run_with(problem: &Problem, settings: &Settings, backend: &mut dyn QpBack
 
 /// Turns an SQP solution into a checked, measured outcome.
 pub fn finish(problem: &Problem, solution: Solution) -> Outcome {
+    let started = Instant::now();
     let plan = Plan::new(
         &problem.road.line,
         &problem.vehicle,
@@ -111,6 +137,7 @@ pub fn finish(problem: &Problem, solution: Solution) -> Outcome {
         &solution.states,
     );
     let check = verify::check_problem(problem, &plan);
+    let verify_time_s = started.elapsed().as_secs_f64();
     let metrics = metrics::compute(&problem.road, &problem.vehicle, &problem.obstacles, &plan);
     let verified = check.ok;
     let status = match solution.status {
@@ -134,6 +161,7 @@ pub fn finish(problem: &Problem, solution: Solution) -> Outcome {
         check,
         diagnosis,
         elastic_resolve: false,
+        verify_time_s,
     }
 }
 

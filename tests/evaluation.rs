@@ -231,7 +231,7 @@ fn compare_library_runs_in_order_and_tables_match_the_runs() {
     assert_eq!(problems[0].objective, Objective::TractorCentering);
     assert_eq!(problems[1].objective, Objective::TrailerCentering);
     assert!(problems.iter().all(|p| p.k == 0.3 && p.ds == 0.25));
-    let runs = compare(problems, &Settings::default(), Some(2), &|_| {}).unwrap();
+    let runs = compare(problems, &Settings::default(), Some(2), &|_| ()).unwrap();
     assert_eq!(runs.len(), 2);
     let rows: Vec<TableRow> = runs.iter().map(TableRow::from_run).collect();
     for (r, run) in rows.iter().zip(&runs) {
@@ -488,7 +488,7 @@ fn bad_arguments_are_named_in_the_error() {
 fn paper_uturn_comparison_reproduces_the_papers_ordering() {
     let sc = builtin("paper-uturn").unwrap();
     let problems = objective_problems(&sc, &[], None).unwrap();
-    let runs = compare(problems, &Settings::default(), None, &|_| {}).unwrap();
+    let runs = compare(problems, &Settings::default(), None, &|_| ()).unwrap();
     let rows: Vec<TableRow> = runs.iter().map(TableRow::from_run).collect();
     print!("{}", table_markdown(&rows));
     assert!(rows.iter().all(|r| r.status == "optimal" && r.verified));

@@ -90,7 +90,9 @@ fn fingerprint(
     let mut report: serde_json::Value =
         serde_json::from_str(&Report::new(name, pb, o).to_json()).expect("json");
     if let Some(obj) = report.as_object_mut() {
+        // Wall times are the only part of a report that may differ between runs.
         obj.remove("solve_time_s");
+        obj.remove("solve_time_split");
     }
     (path_csv(&o.plan), report)
 }

@@ -209,12 +209,20 @@ fn uturn_j5_qps_match_clarabel() {
 #[test]
 fn junction_j3_qps_match_clarabel() {
     // A tight road: thousands of elastic rows near their bounds, many violated at first.
-    same_qps("junction-right90", Objective::WeightedCentering, NEARLY_LINEAR);
+    same_qps(
+        "junction-right90",
+        Objective::WeightedCentering,
+        NEARLY_LINEAR,
+    );
 }
 
 #[test]
 fn obstacles_j3_qps_match_clarabel() {
-    same_qps("paper-obstacles", Objective::WeightedCentering, NEARLY_LINEAR);
+    same_qps(
+        "paper-obstacles",
+        Objective::WeightedCentering,
+        NEARLY_LINEAR,
+    );
 }
 
 #[test]
@@ -378,11 +386,18 @@ fn warm_starts_change_no_solution() {
             both.iterations.1,
             both.worst
         );
-        assert!(both.worst <= 1e-6, "{name}: objectives differ by {:e}", both.worst);
+        assert!(
+            both.worst <= 1e-6,
+            "{name}: objectives differ by {:e}",
+            both.worst
+        );
         warm_total += both.iterations.0;
         cold_total += both.iterations.1;
     }
-    assert!(warm_total < cold_total, "warm {warm_total} vs cold {cold_total}");
+    assert!(
+        warm_total < cold_total,
+        "warm {warm_total} vs cold {cold_total}"
+    );
 }
 
 /// Malformed QPs end as `Failed` with a reason, in both backends, never a panic.
@@ -425,7 +440,11 @@ fn malformed_qps_fail_cleanly() {
         assert!(qp.check().is_err(), "{what}: accepted");
         let mut out = StageSolution::default();
         let mut riccati = RiccatiBackend::default();
-        assert_eq!(riccati.solve(&qp, &mut out, None), QpStatus::Failed, "{what}");
+        assert_eq!(
+            riccati.solve(&qp, &mut out, None),
+            QpStatus::Failed,
+            "{what}"
+        );
         assert!(riccati.last_failure().is_some(), "{what}: no reason");
         assert_eq!(
             ClarabelBackend::default().solve(&qp, &mut out, None),

@@ -40,8 +40,7 @@ fn limits_hold(p: &Problem, k: &[f64]) {
 #[test]
 fn tracking_start_plans_a_u_turn_shorter_in_radius_than_the_trailer() {
     // R = 12.5 m against a 13.97 m trailer: following the reference line folds the trailer
-    // over the centre of the turn, where the road-aligned frame ends, so the open-loop
-    // start cannot be evaluated.
+    // towards the centre of the turn, where the road-aligned frame ends.
     let pb = uturn(0.08).problem().unwrap();
     assert!(pb.vehicle.trailer_length > 12.5);
     let open_loop = initial_guess(&pb);
@@ -52,9 +51,11 @@ fn tracking_start_plans_a_u_turn_shorter_in_radius_than_the_trailer() {
         e.evaluate(&open_loop, false, &mut ev);
         ev
     };
+    // The exact foot points of lines and arcs place the trailer in the frame, but off the
+    // corridor: not a start the SQP could use as a plan.
     assert!(
-        !ev.valid,
-        "the open-loop start was expected to leave the frame"
+        !ev.valid || ev.violation_max > 0.0,
+        "the open-loop start was expected to leave the frame or the corridor"
     );
     for (f, on_road) in [(0.0, true), (0.5, true), (1.0, false)] {
         limits_hold(&pb, &tracking_guess(&pb, f, on_road));

@@ -175,7 +175,15 @@ fn plan(
     let mut loaded = load(scenario)?;
     loaded
         .scenario
-        .apply(&PlannerOverrides { objective, k, ds }, "")
+        .apply(
+            &PlannerOverrides {
+                objective,
+                k,
+                ds,
+                max_time: None,
+            },
+            "",
+        )
         .map_err(value_error)?;
     let problem = loaded.problem()?;
     let outcome = py.detach(|| pipeline::run(&problem, &Settings::default()));

@@ -1,11 +1,13 @@
 //! `tractrix bench`: solve-time statistics of the built-in scenarios and the horizon scaling.
 
+use super::ScenarioArgs;
 use anyhow::{bail, Result};
 use clap::Args;
 use serde::Serialize;
+use std::path::{Path, PathBuf};
 use tractrix::ocp::Objective;
 use tractrix::qp::QpChoice;
-use tractrix::scenario::{builtin, Scenario, SegmentFile};
+use tractrix::scenario::{builtin, builtin_names, Scenario, SegmentFile};
 use tractrix::sqp::{self, Settings};
 
 #[derive(Args, Clone, Debug)]
@@ -13,9 +15,14 @@ pub struct BenchArgs {
     /// Timed runs per case (after one warm-up run).
     #[arg(long, default_value_t = 5)]
     pub repeat: usize,
-    /// Scenarios (default: paper-uturn, paper-roundabout, paper-obstacles).
+    /// Scenarios: built-ins, or the map cases odr-clothoid-road, odr-smoke-lane and
+    /// odr-smoke-road (read from --data; skipped with a note when it is absent). Default:
+    /// paper-uturn, paper-roundabout, paper-obstacles, junction-right90.
     #[arg(long, value_delimiter = ',')]
     pub scenarios: Vec<String>,
+    /// Where the map cases' road files are.
+    #[arg(long, default_value = "../shared/data/roads")]
+    pub data: PathBuf,
     /// Objectives (default: j1..j5; paper-obstacles runs j3 only unless given).
     #[arg(long, value_delimiter = ',')]
     pub objectives: Vec<String>,
@@ -44,6 +51,67 @@ pub struct BenchRow {
     pub evaluate_share: f64,
     pub assemble_share: f64,
     pub qp_share: f64,
+    /// Peak resident memory of the process after the case, MB (Linux; cases run in order,
+    /// so run a case alone to read its own peak).
+    pub peak_rss_mb: Option<f64>,
+}
+
+/// The map cases: name, file in the data directory, route, edges. The smoke-curve lane is too
+/// narrow for the scania-24m (infeasible); its road twin is the feasible reference.
+const MAP_CASES: [(&str, &str, &str, &str); 3] = [
+    (
+        "odr-clothoid-road",
+        "odr_clothoid_curves_r100_r200.xodr",
+        "1:-1",
+        "road",
+    ),
+    (
+        "odr-smoke-lane",
+        "odr_smoke_curve_r100.xodr",
+        "0:-1",
+        "lane",
+    ),
+    (
+        "odr-smoke-road",
+        "odr_smoke_curve_r100.xodr",
+        "0:-1",
+        "road",
+    ),
+];
+
+/// The scenario of a case name: a built-in, or a map case (`None` when its file is absent).
+fn case_scenario(name: &str, data: &Path) -> Result<Option<Scenario>> {
+    if let Some(sc) = builtin(name) {
+        return Ok(Some(sc));
+    }
+    let Some((_, file, route, edges)) = MAP_CASES.iter().find(|c| c.0 == name) else {
+        let mut known = builtin_names();
+        known.extend(MAP_CASES.iter().map(|c| c.0));
+        bail!(
+            "--scenarios: unknown case \"{name}\" (known: {})",
+            known.join(", ")
+        );
+    };
+    let path = data.join(file);
+    if !path.exists() {
+        eprintln!("  {name} skipped: {} is absent", path.display());
+        return Ok(None);
+    }
+    let args = ScenarioArgs {
+        xodr: Some(path),
+        route: Some(route.to_string()),
+        edges: Some(edges.to_string()),
+        ..Default::default()
+    };
+    Ok(Some(args.load()?.1))
+}
+
+/// Peak resident memory of this process, MB (`VmHWM`; Linux only).
+fn peak_rss_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
 }
 
 /// The paper's U-turn with its straights lengthened so that the whole road is `horizon` m.
@@ -75,7 +143,8 @@ fn run_case(
     let settings = Settings::default();
     let mut backend = qp.backend();
     let backend = backend.as_mut();
-    let _ = sqp::solve(&problem, &settings, backend);
+    // Warm-up: page faults and first-touch of the buffers are not part of the timing.
+    sqp::solve(&problem, &settings, backend);
     let mut times = Vec::with_capacity(repeat);
     let mut last = None;
     for _ in 0..repeat.max(1) {
@@ -103,6 +172,7 @@ fn run_case(
         evaluate_share: sol.timing.evaluate_s / total,
         assemble_share: sol.timing.assemble_s / total,
         qp_share: sol.timing.qp_s / total,
+        peak_rss_mb: peak_rss_mb(),
     })
 }
 
@@ -110,9 +180,14 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
     let qp = QpChoice::parse(&args.qp)
         .ok_or_else(|| anyhow::anyhow!("--qp: unknown backend \"{}\"", args.qp))?;
     let scenarios: Vec<String> = if args.scenarios.is_empty() {
-        ["paper-uturn", "paper-roundabout", "paper-obstacles"]
-            .map(String::from)
-            .to_vec()
+        [
+            "paper-uturn",
+            "paper-roundabout",
+            "paper-obstacles",
+            "junction-right90",
+        ]
+        .map(String::from)
+        .to_vec()
     } else {
         args.scenarios.clone()
     };
@@ -125,11 +200,12 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
     }
     let mut rows = Vec::new();
     for name in &scenarios {
-        let sc = builtin(name)
-            .ok_or_else(|| anyhow::anyhow!("--scenarios: unknown built-in \"{name}\""))?;
+        let Some(sc) = case_scenario(name, &args.data)? else {
+            continue;
+        };
         let objs: Vec<Objective> = if !objectives.is_empty() {
             objectives.clone()
-        } else if name == "paper-obstacles" {
+        } else if name == "paper-obstacles" || name.starts_with("odr-") {
             vec![Objective::WeightedCentering]
         } else {
             Objective::ALL.to_vec()
@@ -167,12 +243,12 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         println!(
-            "| case | QP | N | status | median solve [s] | worst [s] | SQP it | QP it | evaluate | assemble | QP solve |"
+            "| case | QP | N | status | median solve [s] | worst [s] | SQP it | QP it | evaluate | assemble | QP solve | peak RSS [MB] |"
         );
-        println!("|---|---|---|---|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
         for r in &rows {
             println!(
-                "| {} | {} | {} | {} | {:.4} | {:.4} | {} | {} | {:.0} % | {:.0} % | {:.0} % |",
+                "| {} | {} | {} | {} | {:.4} | {:.4} | {} | {} | {:.0} % | {:.0} % | {:.0} % | {} |",
                 r.case,
                 r.qp,
                 r.n,
@@ -183,7 +259,8 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
                 r.qp_iterations,
                 100.0 * r.evaluate_share,
                 100.0 * r.assemble_share,
-                100.0 * r.qp_share
+                100.0 * r.qp_share,
+                r.peak_rss_mb.map_or("-".into(), |m| format!("{m:.0}"))
             );
         }
     }

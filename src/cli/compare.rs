@@ -4,7 +4,10 @@ use super::{write, ScenarioArgs, EXIT_NOT_OPTIMAL};
 use anyhow::{anyhow, bail, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use tractrix::evaluation::batch::Progress;
 use tractrix::evaluation::compare::TABLE_CSV_HEADER;
 use tractrix::evaluation::figure::{comparison_figure, comparison_se_chart};
 use tractrix::evaluation::{
@@ -76,20 +79,70 @@ pub fn parse_objectives(list: &[String]) -> Result<Vec<Objective>> {
         .collect()
 }
 
-/// A progress bar over `n` runs on stderr (hidden when quiet or not a terminal).
-pub fn progress(n: usize, quiet: bool) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
+/// A progress bar over a batch of plans on stderr (hidden when quiet or not a terminal) that
+/// also shows the SQP iteration of every plan still running, so that a long plan visibly
+/// moves.
+pub struct BatchBar {
+    bar: ProgressBar,
+    running: Mutex<BTreeMap<String, usize>>,
+}
+
+impl BatchBar {
+    /// A bar over `n` plans.
+    pub fn new(n: usize, quiet: bool) -> BatchBar {
+        let bar = if quiet {
+            ProgressBar::hidden()
+        } else {
+            let bar = ProgressBar::new(n as u64);
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:40}] {pos}/{len} plans, eta {eta} {msg}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+            );
+            bar
+        };
+        BatchBar {
+            bar,
+            running: Mutex::new(BTreeMap::new()),
+        }
     }
-    let pb = ProgressBar::new(n as u64);
-    pb.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} plans, eta {eta} {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
-    pb
+
+    /// Takes one event of the batch; `note` says how a finished plan ended.
+    pub fn update<T>(&self, event: Progress<'_, T>, note: impl FnOnce(&T) -> String) {
+        let mut running = self.running.lock().unwrap_or_else(|e| e.into_inner());
+        let last = match event {
+            Progress::Iteration { plan, log } => {
+                running.insert(plan.to_string(), log.iteration);
+                None
+            }
+            Progress::Done { plan, result } => {
+                running.remove(plan);
+                self.bar.inc(1);
+                Some(format!("{plan}: {}", note(result)))
+            }
+        };
+        let live: Vec<String> = running
+            .iter()
+            .map(|(plan, it)| format!("{plan} SQP {it}"))
+            .collect();
+        let mut msg = last.unwrap_or_default();
+        if !live.is_empty() {
+            if !msg.is_empty() {
+                msg.push_str("; ");
+            }
+            msg.push_str(&format!("running {}", live.join(", ")));
+        }
+        if !msg.is_empty() {
+            self.bar.set_message(msg);
+        }
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
 }
 
 /// Writes the outputs of `tractrix plan` for one run into `dir` (the report with what
@@ -128,17 +181,16 @@ pub fn run(args: &CompareArgs) -> Result<i32> {
     };
     let (name, scenario) = sargs.load()?;
     let problems = objective_problems(&scenario, &objectives, args.k)?;
-    let pb = progress(problems.len(), args.quiet);
-    let runs = compare(problems, &Settings::default(), args.jobs, &|r| {
-        pb.inc(1);
-        pb.set_message(format!(
-            "{} {} ({:.1} s)",
-            r.objective.alias(),
-            r.outcome.status,
-            r.outcome.solution.solve_time_s
-        ));
+    let bar = BatchBar::new(problems.len(), args.quiet);
+    let runs = compare(problems, &Settings::default(), args.jobs, &|event| {
+        bar.update(event, |r| {
+            format!(
+                "{} ({:.1} s)",
+                r.outcome.status, r.outcome.solution.solve_time_s
+            )
+        })
     })?;
-    pb.finish_and_clear();
+    bar.finish();
     let dir = &args.out;
     for r in &runs {
         let mut sc = scenario.clone();

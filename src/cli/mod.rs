@@ -122,6 +122,10 @@ pub struct ScenarioArgs {
     /// Sampling distance, m.
     #[arg(long)]
     pub ds: Option<f64>,
+    /// Wall-clock budget of the plan, s: stop by then with status time_limit and the best
+    /// verified iterate (planner.max_time).
+    #[arg(long)]
+    pub max_time: Option<f64>,
 }
 
 #[derive(Args, Clone, Debug)]
@@ -250,6 +254,7 @@ impl ScenarioArgs {
                 objective: self.objective.clone(),
                 k: self.k,
                 ds: self.ds,
+                max_time: self.max_time,
             },
             "--",
         )?;

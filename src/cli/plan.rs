@@ -9,7 +9,6 @@ use tractrix::output::{path_csv, Provenance, Report, RoadSource, RunSettings};
 use tractrix::pipeline;
 use tractrix::qp::QpChoice;
 use tractrix::scenario::Scenario;
-use tractrix::sqp::Settings;
 use tractrix::viewer::{viewer_html, ViewerPlan};
 
 /// The plan of a verified run.
@@ -123,7 +122,7 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
     }
     let qp = QpChoice::parse(&args.qp)
         .ok_or_else(|| anyhow::anyhow!("--qp: unknown backend \"{}\"", args.qp))?;
-    let outcome = pipeline::run_qp(&problem, &Settings::default(), qp);
+    let outcome = pipeline::run_qp(&problem, &scenario.settings()?, qp);
     let report = Report::new(&name, &problem, &outcome).with_provenance(provenance(
         &args.scenario,
         &scenario,

@@ -6,7 +6,7 @@
 //! that depend on the results are written from the measured numbers (and say so when a claim
 //! of the paper does not hold).
 
-use super::compare::{check_overrides, progress, write_plan_outputs};
+use super::compare::{check_overrides, write_plan_outputs, BatchBar};
 use super::tune_k::{run_search, SearchInput};
 use super::write;
 use anyhow::{anyhow, Context, Result};
@@ -163,12 +163,11 @@ pub fn run(args: &ReportArgs) -> Result<i32> {
             problems.len()
         );
     }
-    let pb = progress(problems.len(), args.quiet);
-    let runs = compare(problems, &Settings::default(), args.jobs, &|r| {
-        pb.inc(1);
-        pb.set_message(format!("{} {}", r.objective.alias(), r.outcome.status));
+    let bar = BatchBar::new(problems.len(), args.quiet);
+    let runs = compare(problems, &Settings::default(), args.jobs, &|event| {
+        bar.update(event, |r| r.outcome.status.to_string())
     })?;
-    pb.finish_and_clear();
+    bar.finish();
     let pick = |t: Tag| -> Vec<&ObjectiveRun> {
         runs.iter()
             .zip(&tags)

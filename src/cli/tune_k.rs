@@ -1,6 +1,6 @@
 //! `tractrix tune-k`: the paper's discrete search for K over a set of roads.
 
-use super::compare::{check_overrides, progress};
+use super::compare::{check_overrides, BatchBar};
 use super::write;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
@@ -175,12 +175,11 @@ pub fn run_search(
     jobs: Option<usize>,
     quiet: bool,
 ) -> Result<KSearch> {
-    let pb = progress(input.roads.len() * ks.len(), quiet);
-    let search = search_k(&input.roads, ks, &Settings::default(), jobs, &|p, road| {
-        pb.inc(1);
-        pb.set_message(format!("{road} K = {}: {}", p.k, p.status));
+    let bar = BatchBar::new(input.roads.len() * ks.len(), quiet);
+    let search = search_k(&input.roads, ks, &Settings::default(), jobs, &|event| {
+        bar.update(event, |p| p.status.clone())
     })?;
-    pb.finish_and_clear();
+    bar.finish();
     Ok(search)
 }
 

@@ -12,7 +12,6 @@ use tractrix::figures::{envelope_polygons, plan_figure, plan_subtitles, RoadStyl
 use tractrix::metrics::ProfileColumn;
 use tractrix::output::{path_csv, Report};
 use tractrix::qp::QpChoice;
-use tractrix::sqp::Settings;
 use tractrix::vehicle::Body;
 use tractrix::viewer::{viewer_html, ViewerPlan};
 use tractrix::widening::{diagnosis_areas, widen, WidenSettings, Widening};
@@ -45,7 +44,7 @@ pub fn run(args: &WidenArgs) -> Result<i32> {
         station_step: args.station_step,
         ..WidenSettings::default()
     };
-    let w = widen(&scenario, &Settings::default(), &opts)?;
+    let w = widen(&scenario, &scenario.settings()?, &opts)?;
     let dir = &args.out;
     write_scenarios(dir, &name, &scenario)?;
     write(&dir.join("widened.toml"), &widened_toml(&name, &w))?;

@@ -1,7 +1,27 @@
 //! Independent runs in parallel.
 
 use crate::error::{Error, Result};
+use crate::sqp::IterationLog;
 use rayon::prelude::*;
+
+/// What a batch of plans reports while it runs (from the worker threads).
+#[derive(Debug, Clone, Copy)]
+pub enum Progress<'a, T> {
+    /// The plan labelled `plan` finished an SQP iteration.
+    Iteration {
+        /// Which plan (an objective's alias, a road and K).
+        plan: &'a str,
+        /// Its log line.
+        log: &'a IterationLog,
+    },
+    /// The plan labelled `plan` finished with `result`.
+    Done {
+        /// Which plan.
+        plan: &'a str,
+        /// Its result.
+        result: &'a T,
+    },
+}
 
 /// Maps `f` over `items` on a thread pool of `threads` workers (`None`: one per core) and
 /// returns the results in the order of `items`, whatever order they finish in.

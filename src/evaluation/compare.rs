@@ -1,6 +1,6 @@
 //! The five objectives side by side on one scenario (the paper's Table 3 and figure 4).
 
-use super::batch::par_map;
+use super::batch::{par_map, Progress};
 use crate::error::{Error, Result};
 use crate::ocp::{Objective, Problem};
 use crate::pipeline::{self, Outcome};
@@ -48,12 +48,13 @@ pub fn objective_problems(
 }
 
 /// Solves every problem (in parallel on `threads` workers) and returns the runs in the
-/// order given. `done` is called once per finished run, from the worker thread.
+/// order given. `progress` hears of every SQP iteration and every finished run (labelled with
+/// the objective's alias), from the worker threads.
 pub fn compare(
     problems: Vec<Problem>,
     settings: &Settings,
     threads: Option<usize>,
-    done: &(dyn Fn(&ObjectiveRun) + Sync),
+    progress: &(dyn Fn(Progress<'_, ObjectiveRun>) + Sync),
 ) -> Result<Vec<ObjectiveRun>> {
     if problems.is_empty() {
         return Err(Error::invalid("objectives", "nothing to compare"));
@@ -64,13 +65,16 @@ pub fn compare(
     order.sort_by_key(|&i| (!problems[i].objective.is_epigraph(), i));
     let runs = par_map(&order, threads, |&i| {
         let problem = problems[i].clone();
-        let outcome = pipeline::run(&problem, settings);
+        let plan = problem.objective.alias();
+        let outcome = pipeline::run_observed(&problem, settings, &mut |log| {
+            progress(Progress::Iteration { plan, log })
+        });
         let run = ObjectiveRun {
             objective: problem.objective,
             problem,
             outcome,
         };
-        done(&run);
+        progress(Progress::Done { plan, result: &run });
         (i, run)
     })?;
     let mut runs = runs;

@@ -9,7 +9,7 @@
 //! interpolated linearly to its zero crossing, which locates the balance point between grid
 //! values.
 
-use super::batch::par_map;
+use super::batch::{par_map, Progress};
 use crate::error::{Error, Result};
 use crate::pipeline;
 use crate::scenario::{InitialSpec, PlannerSpec, RoadSpec, Scenario, SegmentFile, VehicleSpec};
@@ -115,6 +115,7 @@ pub fn uturn_family(vehicle: &VehicleSpec, curvatures: &[f64], ds: f64) -> Vec<(
                         horizon: None,
                         initial: InitialSpec::default(),
                         margin: None,
+                        max_time: None,
                     },
                 },
             ));
@@ -220,14 +221,14 @@ pub struct KSearch {
 }
 
 /// Runs weighted-centering for every road and K (in parallel) and collects the criteria.
-/// Every problem is built (and validated) before anything is solved. `done` is called once
-/// per finished plan with the point and its road's name.
+/// Every problem is built (and validated) before anything is solved. `progress` hears of
+/// every SQP iteration and every finished plan (labelled `ROAD K = k`).
 pub fn search_k(
     roads: &[(String, Scenario)],
     ks: &[f64],
     settings: &Settings,
     threads: Option<usize>,
-    done: &(dyn Fn(&KPoint, &str) + Sync),
+    progress: &(dyn Fn(Progress<'_, KPoint>) + Sync),
 ) -> Result<KSearch> {
     if roads.is_empty() {
         return Err(Error::invalid("scenarios", "no road to search K on"));
@@ -251,7 +252,10 @@ pub fn search_k(
         }
     }
     let points = par_map(&problems, threads, |(r, k, p)| {
-        let o = pipeline::run(p, settings);
+        let plan = format!("{} K = {k}", roads[*r].0);
+        let o = pipeline::run_observed(p, settings, &mut |log| {
+            progress(Progress::Iteration { plan: &plan, log })
+        });
         let pt = KPoint {
             road: *r,
             k: *k,
@@ -264,7 +268,10 @@ pub fn search_k(
             solve_time_s: o.solution.solve_time_s,
             sqp_iterations: o.solution.iterations,
         };
-        done(&pt, &roads[*r].0);
+        progress(Progress::Done {
+            plan: &plan,
+            result: &pt,
+        });
         pt
     })?;
     Ok(KSearch {

@@ -80,8 +80,12 @@ impl QpChoice {
 pub trait QpBackend {
     /// Solves `qp`, writing the solution into `out` (reusing its buffers); stops with
     /// [`QpStatus::TimeLimit`] when `deadline` passes first.
-    fn solve(&mut self, qp: &StageQp, out: &mut StageSolution, deadline: Option<Instant>)
-        -> QpStatus;
+    fn solve(
+        &mut self,
+        qp: &StageQp,
+        out: &mut StageSolution,
+        deadline: Option<Instant>,
+    ) -> QpStatus;
 
     /// A short name for reports.
     fn name(&self) -> &'static str;

@@ -230,13 +230,13 @@ impl StageQp {
         }
         let finite = [
             &self.a, &self.b, &self.hzz, &self.qz, &self.hzu, &self.huu, &self.hup, &self.hpp,
-            &self.qu,
-            &self.u_lo, &self.u_hi, &self.r_lo, &self.r_hi, &r.g, &r.ct, &r.h,
+            &self.qu, &self.u_lo, &self.u_hi, &self.r_lo, &self.r_hi, &r.g, &r.ct, &r.h,
         ];
+        let scalars_finite =
+            self.qt.is_finite() && self.penalty.is_finite() && self.objective_scale.is_finite();
         if finite.iter().any(|v| v.iter().any(|x| !x.is_finite()))
-            || !self.qt.is_finite()
-            || !(self.penalty.is_finite() && self.penalty >= 0.0)
-            || !self.objective_scale.is_finite()
+            || !scalars_finite
+            || self.penalty < 0.0
         {
             return Err("a non-finite coefficient");
         }

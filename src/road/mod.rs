@@ -313,6 +313,19 @@ impl ReferenceLine {
             }
             let next = next?;
             s = if sf < lo { lo } else { hi };
+            // Leaving a curve, the foot point passes its end; a point beyond the centre of
+            // curvature there would have its foot jump across the centre (a trailer folded
+            // over the centre of a tight turn): outside the road's frame.
+            if let Piece::Segment(i) = piece {
+                if self.segments[i].is_curved() {
+                    let f = self.frame_on(piece, s);
+                    let (sn, cs) = f.theta.sin_cos();
+                    let e = -(p[0] - f.x) * sn + (p[1] - f.y) * cs;
+                    if 1.0 - e * f.kappa <= 0.0 {
+                        return None;
+                    }
+                }
+            }
             came_from = Some(piece);
             piece = next;
         }

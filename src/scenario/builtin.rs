@@ -55,6 +55,7 @@ fn planner(objective: &str, k: f64, ds: f64) -> PlannerSpec {
         horizon: None,
         initial: InitialSpec::default(),
         margin: None,
+        max_time: None,
     }
 }
 

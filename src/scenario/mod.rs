@@ -23,6 +23,7 @@ pub use widths::{road_widths, WidthSpec};
 use crate::error::{Error, Result};
 use crate::ocp::{Objective, Obstacle, Problem, Side, DEFAULT_MARGIN};
 use crate::road::{Road, SegmentSpec, Widths};
+use crate::sqp::Settings;
 use crate::vehicle::{Vehicle, PRESETS};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -201,6 +202,9 @@ pub struct PlannerSpec {
     /// Safety margin, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub margin: Option<f64>,
+    /// Wall-clock budget of a plan, s (DESIGN "Bounded time"; default: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_time: Option<f64>,
 }
 
 fn default_objective() -> String {
@@ -222,6 +226,7 @@ impl Default for PlannerSpec {
             horizon: None,
             initial: InitialSpec::default(),
             margin: None,
+            max_time: None,
         }
     }
 }
@@ -351,6 +356,25 @@ impl Scenario {
         out
     }
 
+    /// The SQP settings of this scenario: the defaults with `planner.max_time`.
+    pub fn settings(&self) -> Result<Settings> {
+        Ok(Settings {
+            max_time: self.max_time()?,
+            ..Settings::default()
+        })
+    }
+
+    /// `planner.max_time`, checked.
+    fn max_time(&self) -> Result<Option<f64>> {
+        match self.planner.max_time {
+            Some(t) if !t.is_finite() || t <= 0.0 => Err(Error::invalid(
+                "planner.max_time",
+                format!("must be a positive finite time in seconds, got {t}"),
+            )),
+            t => Ok(t),
+        }
+    }
+
     /// The optimal-control problem, with command-line overrides applied by the caller
     /// through `planner`.
     pub fn problem(&self) -> Result<Problem> {
@@ -407,6 +431,7 @@ impl Scenario {
                 ),
             ));
         }
+        self.max_time()?;
         let horizon = match pl.horizon {
             None => length,
             Some(h) => {

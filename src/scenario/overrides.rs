@@ -18,11 +18,13 @@ pub struct PlannerOverrides {
     pub k: Option<f64>,
     /// Sampling distance, m.
     pub ds: Option<f64>,
+    /// Wall-clock budget of a plan, s.
+    pub max_time: Option<f64>,
 }
 
 impl Scenario {
     /// Applies planner overrides. An unknown objective is an error naming `prefix` +
-    /// `objective` (`--objective` for the CLI); `k` and `ds` are validated with the rest of
+    /// `objective` (`--objective` for the CLI); `k`, `ds` and `max_time` are validated with the rest of
     /// the scenario by [`Scenario::problem`].
     pub fn apply(&mut self, o: &PlannerOverrides, prefix: &str) -> Result<()> {
         if let Some(name) = &o.objective {
@@ -42,6 +44,9 @@ impl Scenario {
         }
         if let Some(ds) = o.ds {
             self.planner.ds = ds;
+        }
+        if let Some(t) = o.max_time {
+            self.planner.max_time = Some(t);
         }
         Ok(())
     }

@@ -189,6 +189,7 @@ fn random_base(rng: &mut Rng, opts: &Options, widths: (f64, f64)) -> Scenario {
             horizon: None,
             initial: InitialSpec::default(),
             margin: None,
+            max_time: None,
         },
     }
 }

@@ -143,7 +143,11 @@ impl QpWorkspace {
     }
 
     /// Solves the assembled QP into `self.sol`, timed.
-    fn solve_assembled(&mut self, backend: &mut dyn QpBackend, deadline: Option<Instant>) -> QpStatus {
+    fn solve_assembled(
+        &mut self,
+        backend: &mut dyn QpBackend,
+        deadline: Option<Instant>,
+    ) -> QpStatus {
         let tq = Instant::now();
         let status = backend.solve(&self.qp, &mut self.sol, deadline);
         self.qp_time += tq.elapsed().as_secs_f64();
@@ -185,11 +189,6 @@ impl QpWorkspace {
             self.qp.qt = 1.0;
         }
         self.rows(problem, evaluator, ev, trial, settings);
-        if std::env::var("ROWHIST").is_ok() {
-            let mut hist = [0usize; 6];
-            for &h in &self.qp.rows.h { let b = if h < 0.0 { 0 } else if h < 0.1 { 1 } else if h < 0.3 { 2 } else if h < 0.6 { 3 } else if h < 1.0 { 4 } else { 5 }; hist[b] += 1; }
-            eprintln!("rows by distance (<0, <0.1, <0.3, <0.6, <1, <2): {hist:?}");
-        }
         model_const
     }
 
@@ -289,15 +288,13 @@ impl QpWorkspace {
             match objective {
                 Objective::MaxAxleDeviation => {
                     let ey = ev.states[i][0];
-                    if ey.abs() >= level || trial.is_some_and(|tr| tr.states[i][0].abs() >= level)
-                    {
+                    if ey.abs() >= level || trial.is_some_and(|tr| tr.states[i][0].abs() >= level) {
                         let mut g = [0.0; crate::model::NZ];
                         g[0] = 1.0;
                         self.push_epigraph(&g, ey, 0);
                     }
                     let te = ev.trailer_e[i];
-                    if te.abs() >= level || trial.is_some_and(|tr| tr.trailer_e[i].abs() >= level)
-                    {
+                    if te.abs() >= level || trial.is_some_and(|tr| tr.trailer_e[i].abs() >= level) {
                         self.push_epigraph(&ev.trailer_grad[i], te, 1);
                     }
                 }

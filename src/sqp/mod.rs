@@ -24,7 +24,6 @@ use crate::qp::{QpBackend, QpStatus};
 use assemble::QpWorkspace;
 use std::time::Instant;
 
-
 /// The QP subproblem of one SQP iteration, assembled around an evaluated iterate exactly as
 /// [`solve`] assembles it: for benchmarks of the assembly alone, and for tools that inspect
 /// the subproblems or hand them to a backend of their own. Its buffers are reused, so
@@ -96,7 +95,14 @@ pub fn solve_observed(
         ls.k = 0.5;
         let first = run(&ls, settings, backend, initial_guess(&ls), t0, observer);
         if first.status == Status::Optimal {
-            let mut sol = run(problem, settings, backend, first.kappas.clone(), t0, observer);
+            let mut sol = run(
+                problem,
+                settings,
+                backend,
+                first.kappas.clone(),
+                t0,
+                observer,
+            );
             sol.absorb(&first);
             return sol;
         }
@@ -104,7 +110,14 @@ pub fn solve_observed(
             return first;
         }
     }
-    run(problem, settings, backend, initial_guess(problem), t0, observer)
+    run(
+        problem,
+        settings,
+        backend,
+        initial_guess(problem),
+        t0,
+        observer,
+    )
 }
 
 /// Solves `problem` from the curvature sequence `kappas` (which must satisfy the curvature
@@ -180,6 +193,8 @@ struct Sqp<'a> {
     /// fell by the factor [`STALL_PROGRESS`].
     least_violation: f64,
     least_slack: f64,
+    /// The iterate changed since the violations were last recorded.
+    moved: bool,
     stalled: usize,
 }
 
@@ -226,6 +241,7 @@ impl<'a> Sqp<'a> {
             best_feasible: None,
             least_violation: f64::INFINITY,
             least_slack: f64::INFINITY,
+            moved: true,
             stalled: 0,
         }
     }
@@ -425,8 +441,13 @@ impl<'a> Sqp<'a> {
     }
 
     /// Records the violations of this iteration; true when neither has fallen by the factor
-    /// [`STALL_PROGRESS`] for [`STALL_ITERATIONS`] iterations.
+    /// [`STALL_PROGRESS`] over [`STALL_ITERATIONS`] new iterates. A rejected step is not
+    /// progress lost: it only shrinks the trust region (a start through an obstacle takes a
+    /// few of those before it finds the way round), so only moves of the iterate count.
     fn note_violation(&mut self, slack: f64) -> bool {
+        if !std::mem::replace(&mut self.moved, false) {
+            return false;
+        }
         let v = self.ev.violation_sum;
         let mut better = false;
         if v < STALL_PROGRESS * self.least_violation {
@@ -492,6 +513,7 @@ impl<'a> Sqp<'a> {
         let settings = self.settings;
         std::mem::swap(&mut self.ev, &mut self.trial);
         self.kappas.copy_from_slice(&self.ev.kappas);
+        self.moved = true;
         self.missing_retries = 0;
         self.use_trial_rows = false;
         self.note_feasible();
@@ -536,7 +558,10 @@ impl<'a> Sqp<'a> {
         let ev = &self.ev;
         if ev.valid
             && ev.violation_max <= self.settings.tol_violation
-            && self.best_feasible.as_ref().is_none_or(|(c, _)| ev.cost() < *c)
+            && self
+                .best_feasible
+                .as_ref()
+                .is_none_or(|(c, _)| ev.cost() < *c)
         {
             match &mut self.best_feasible {
                 Some((c, k)) => {

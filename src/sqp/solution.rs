@@ -47,6 +47,15 @@ pub struct Timing {
     pub qp_s: f64,
 }
 
+impl Timing {
+    /// Adds another solve's times.
+    pub fn add(&mut self, other: &Timing) {
+        self.evaluate_s += other.evaluate_s;
+        self.assemble_s += other.assemble_s;
+        self.qp_s += other.qp_s;
+    }
+}
+
 /// A plan and how it was found.
 #[derive(Debug, Clone)]
 pub struct Solution {

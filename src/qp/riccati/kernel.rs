@@ -60,7 +60,7 @@ impl Rhs {
 }
 
 /// Primal and dual variables, also used for steps.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 struct Point<const NZ: usize> {
     dz: Vec<[f64; NZ]>,
     u: Vec<f64>,
@@ -72,6 +72,29 @@ struct Point<const NZ: usize> {
     rz: Vec<f64>,
     sg: Vec<f64>,
     ez: Vec<f64>,
+}
+
+// By hand: the derived `clone_from` would allocate a fresh copy, and the method copies
+// iterates in place (best iterate, trial point) several times per iteration.
+impl<const NZ: usize> Clone for Point<NZ> {
+    fn clone(&self) -> Self {
+        let mut p = Point::default();
+        p.clone_from(self);
+        p
+    }
+
+    fn clone_from(&mut self, o: &Self) {
+        self.dz.clone_from(&o.dz);
+        self.u.clone_from(&o.u);
+        self.t = o.t;
+        self.y.clone_from(&o.y);
+        self.bs.clone_from(&o.bs);
+        self.bz.clone_from(&o.bz);
+        self.rs.clone_from(&o.rs);
+        self.rz.clone_from(&o.rz);
+        self.sg.clone_from(&o.sg);
+        self.ez.clone_from(&o.ez);
+    }
 }
 
 impl<const NZ: usize> Point<NZ> {
@@ -300,7 +323,7 @@ fn psd_cholesky<const D: usize>(m: &mut [[f64; D]; D]) {
         for k in 0..j {
             dj -= m[j][k] * m[j][k];
         }
-        if !(dj > 1e-300) {
+        if dj.is_nan() || dj <= 1e-300 {
             for row in m.iter_mut().skip(j) {
                 row[j] = 0.0;
             }
@@ -515,7 +538,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         if rows.elastic.iter().any(|&e| e) {
             scale = scale.max(qp.penalty / START_MU);
         }
-        let mu = START_MU * scale * std::env::var("MUF").map(|v| v.parse::<f64>().unwrap()).unwrap_or(1.0);
+        let mu = START_MU * scale;
         self.zero_primal(qp);
         for j in 0..rows.len() {
             let free = rows.h[j] - rows.ct[j] * self.it.t;
@@ -619,17 +642,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
     /// Residuals of the current iterate into `self.res`, and its measures.
     pub fn residuals(&mut self, qp: &StageQp) -> Measures {
         let bl = Blocks::<NZ>::of(qp);
-        let m = compute_residuals(qp, &bl, &self.it, &mut self.res, true);
-        if std::env::var("TRACE").is_ok() {
-            let mx = |v: &[f64]| v.iter().enumerate().fold((0usize, 0.0f64), |a, (i, b)| if b.abs() > a.1 { (i, b.abs()) } else { a });
-            let bri: Vec<f64> = self.res.bri.iter().flatten().copied().collect();
-            let re: Vec<f64> = self.res.re.iter().flatten().copied().collect();
-            let rdz: Vec<f64> = self.res.rd_dz.iter().flatten().copied().collect();
-            eprintln!("     rri {:?} bri {:?} re {:?} | rd_dz {:?} rd_u {:?} rd_sg {:?} rd_t {:e}", mx(&self.res.rri), mx(&bri), mx(&re), mx(&rdz), mx(&self.res.rd_u), mx(&self.res.rd_sg), self.res.rd_t);
-            let j = mx(&self.res.rri).0;
-            if j < qp.rows.len() { eprintln!("     row {j}: h {:e} el {} rs {:e} sg {:e} rz {:e} ez {:e} P {:e}", qp.rows.h[j], qp.rows.elastic[j], self.it.rs[j], self.it.sg[j], self.it.rz[j], self.it.ez[j], qp.penalty); }
-        }
-        m
+        compute_residuals(qp, &bl, &self.it, &mut self.res, true)
     }
 
     /// Saves the current iterate as the best one.
@@ -650,7 +663,11 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         out.u.copy_from_slice(&self.it.u);
         out.t = self.it.t;
         for j in 0..qp.rows.len() {
-            out.sigma[j] = if qp.rows.elastic[j] { self.it.sg[j] } else { 0.0 };
+            out.sigma[j] = if qp.rows.elastic[j] {
+                self.it.sg[j]
+            } else {
+                0.0
+            };
             out.row_dual[j] = self.it.rz[j];
         }
     }
@@ -705,18 +722,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             roll.alpha = self.step_length(qp);
         }
         let alpha = (STEP_FRACTION * roll.alpha).min(1.0);
-        if std::env::var("TRACE").is_ok() {
-            let (it, st) = (&self.it, &self.step);
-            let mut worst = (f64::INFINITY, "", 0usize);
-            let mut chk = |v: &[f64], dv: &[f64], name: &'static str| { for (k, (&a, &d)) in v.iter().zip(dv).enumerate() { if d < 0.0 && -a / d < worst.0 { worst = (-a / d, name, k); } } };
-            let bs: Vec<f64> = it.bs.iter().flatten().copied().collect(); let dbs: Vec<f64> = st.bs.iter().flatten().copied().collect();
-            let bz: Vec<f64> = it.bz.iter().flatten().copied().collect(); let dbz: Vec<f64> = st.bz.iter().flatten().copied().collect();
-            chk(&bs, &dbs, "bs"); chk(&bz, &dbz, "bz"); chk(&it.rs, &st.rs, "rs"); chk(&it.rz, &st.rz, "rz"); chk(&it.sg, &st.sg, "sg"); chk(&it.ez, &st.ez, "ez");
-            let k = worst.2;
-            let vals = match worst.1 { "rs" | "rz" | "sg" | "ez" => format!("rs {:.3e} rz {:.3e} sg {:.3e} ez {:.3e} | d {:.3e} {:.3e} {:.3e} {:.3e} h {:.3e} el {}", it.rs[k], it.rz[k], it.sg[k], it.ez[k], st.rs[k], st.rz[k], st.sg[k], st.ez[k], qp.rows.h[k], qp.rows.elastic[k]), _ => format!("bs {:.3e} bz {:.3e} | d {:.3e} {:.3e}", bs[k], bz[k], dbs[k], dbz[k]) };
-            eprintln!("     a_aff {a_aff:.2e} sigma {sigma:.2e} alpha {alpha:.2e} by {} {} {}", worst.1, k, vals);
-        }
-        if !(alpha > 1e-12) {
+        if alpha.is_nan() || alpha <= 1e-12 {
             return Ok(Progress::Stalled);
         }
         self.it.add(&self.step, alpha);
@@ -803,10 +809,20 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
     /// The `vv` terms of stage `i`'s pairs for the right-hand side `rhs`, and the stage
     /// gradient `[u, dz, u_prev, t]` they give.
     #[inline]
-    fn stage_gradient(&mut self, qp: &StageQp, bl: &Blocks<'_, NZ>, i: usize, rhs: Rhs) -> [f64; NW] {
+    fn stage_gradient(
+        &mut self,
+        qp: &StageQp,
+        bl: &Blocks<'_, NZ>,
+        i: usize,
+        rhs: Rhs,
+    ) -> [f64; NW] {
         let (it, a) = (&self.it, &self.aff);
         let rows = &qp.rows;
-        let res = if rhs == Rhs::Refine { &self.err } else { &self.res };
+        let res = if rhs == Rhs::Refine {
+            &self.err
+        } else {
+            &self.res
+        };
         let centrality = rhs == Rhs::Centrality;
         let mut g = [0.0; NW];
         if !centrality {
@@ -1033,7 +1049,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         q[0][0] = q[0][0].max(floor);
         psd_cholesky(&mut q);
         let luu = q[0][0];
-        if !(luu > 0.0) {
+        if luu.is_nan() || luu <= 0.0 {
             return Err("an input without curvature");
         }
         self.quu[i] = luu * luu;
@@ -1317,8 +1333,8 @@ fn stage_input_residuals<const NZ: usize>(
     let dz = &it.dz[i];
     let hzu_v: f64 = (0..NZ).map(|c| bl.hzu[i][c] * dz[c]).sum();
     let hv = (qp.huu[i] + hpp_next) * u + qp.hup[i] * up + hup_next * un + hzu_v;
-    *obj += u * (0.5 * qp.huu[i] * u + qp.hup[i] * up + qp.qu[i] + hzu_v)
-        + 0.5 * qp.hpp[i] * up * up;
+    *obj +=
+        u * (0.5 * qp.huu[i] * u + qp.hup[i] * up + qp.qu[i] + hzu_v) + 0.5 * qp.hpp[i] * up * up;
     let mut rd = hv + qp.qu[i];
     let b = &bl.b[i];
     for r in 0..NZ {

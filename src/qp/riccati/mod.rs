@@ -223,9 +223,15 @@ fn solve_with<const NZ: usize, const NX: usize, const NW: usize>(
         let r = if k.residuals(qp).primal > WARM_PRIMAL {
             Err("warm start too far")
         } else {
-            attempt(k, set, qp, deadline, Attempt::Warm(set.warm_max_iter), &mut iterations)
+            attempt(
+                k,
+                set,
+                qp,
+                deadline,
+                Attempt::Warm(set.warm_max_iter),
+                &mut iterations,
+            )
         };
-        if std::env::var("SUMMARY").is_ok() { eprintln!("   warm: {:?} after {iterations}", r.as_ref().map(|x| x.0)); }
         match r {
             Ok((QpStatus::Solved, _)) | Ok((QpStatus::TimeLimit, _)) => r,
             _ => {
@@ -238,9 +244,14 @@ fn solve_with<const NZ: usize, const NX: usize, const NW: usize>(
     };
     if result.is_err() {
         k.cold_start(qp);
-        let before = iterations;
-        result = attempt(k, set, qp, deadline, Attempt::Cold(set.max_iter), &mut iterations);
-        if std::env::var("SUMMARY").is_ok() { eprintln!("   cold: {:?} after {}", result.as_ref().map(|x| x.0), iterations - before); }
+        result = attempt(
+            k,
+            set,
+            qp,
+            deadline,
+            Attempt::Cold(set.max_iter),
+            &mut iterations,
+        );
     }
     let (status, objective) = match result {
         Ok(r) => r,
@@ -289,11 +300,11 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
     let mut local = 0;
     let status = loop {
         let m = k.residuals(qp);
-        if std::env::var("TRACE").is_ok() { eprintln!("  ipm {local:3} pri {:.2e} dual {:.2e} gap {:.2e} obj {:.6e}", m.primal, m.dual, m.gap, m.objective); }
         if !m.worst().is_finite() {
             return Err("non-finite iterates");
         }
-        let gap_allowed = (set.tolerance * m.gap_scale).max(set.reduction_gap * (zero - m.objective));
+        let gap_allowed =
+            (set.tolerance * m.gap_scale).max(set.reduction_gap * (zero - m.objective));
         if m.worst() <= set.tolerance
             || (m.primal <= set.tolerance && m.dual <= set.tolerance && m.gap_sum <= gap_allowed)
         {
@@ -333,7 +344,10 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
     if kept {
         k.restore_best();
     }
-    Ok((status.unwrap_or_else(|| reduced_status(&m, set)), m.objective))
+    Ok((
+        status.unwrap_or_else(|| reduced_status(&m, set)),
+        m.objective,
+    ))
 }
 
 /// A point that is primal feasible and nearly stationary is usable with a relative gap up to
