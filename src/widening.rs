@@ -143,8 +143,16 @@ pub fn widen(scenario: &Scenario, settings: &Settings, opts: &WidenSettings) -> 
     );
     if !ok(&original) {
         let mut last = original.clone();
-        for _ in 0..opts.max_grow.max(1) {
-            widths = grid.join(&widths, &grid.need(&road0, &original_problem, &last, opts));
+        for round in 0..opts.max_grow.max(1) {
+            // Each round adds the last plan's need with a pad that grows fourfold: a plan that
+            // violates the widened road by a few centimetres moves elsewhere on the next, and
+            // growing by its violations alone can creep towards a road that never plans. The
+            // shrink rounds below fit the road back to the plan that succeeds.
+            let grown = WidenSettings {
+                pad: opts.pad * 4f64.powi(round as i32),
+                ..opts.clone()
+            };
+            widths = grid.join(&widths, &grid.need(&road0, &original_problem, &last, &grown));
             let (sc, pb) = grid.scenario(&base, &widths)?;
             let o = pipeline::run(&pb, settings);
             let (al, ar) = grid.areas(&road0, &widths);

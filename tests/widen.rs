@@ -110,8 +110,6 @@ fn narrow_curve_is_widened_until_it_plans() {
 }
 
 #[test]
-#[ignore = "known regression of the bounded-time solver (issue 14): the widened tight curve \
-            ends infeasible after the 4 growth rounds; see docs/PERFORMANCE.md"]
 fn tight_curve_is_widened_until_it_plans() {
     widen_and_replan("tight-curve", &["--builtin", "tight-curve"]);
 }
