@@ -152,7 +152,10 @@ pub fn widen(scenario: &Scenario, settings: &Settings, opts: &WidenSettings) -> 
                 pad: opts.pad * 4f64.powi(round as i32),
                 ..opts.clone()
             };
-            widths = grid.join(&widths, &grid.need(&road0, &original_problem, &last, &grown));
+            widths = grid.join(
+                &widths,
+                &grid.need(&road0, &original_problem, &last, &grown),
+            );
             let (sc, pb) = grid.scenario(&base, &widths)?;
             let o = pipeline::run(&pb, settings);
             let (al, ar) = grid.areas(&road0, &widths);

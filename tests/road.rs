@@ -33,6 +33,10 @@ fn clothoid_matches_independent_quadrature() {
         (0.0, 0.065, 10.0, 0.0),
         (0.02, -0.08, 37.5, 1.2),
         (-0.1, 0.1, 120.0, -2.0),
+        // Near the largest turn per knot interval that the series evaluation takes, and far
+        // beyond it (the per-node trigonometry).
+        (0.45, 0.49, 20.0, 0.3),
+        (0.3, 1.2, 6.0, 0.5),
     ] {
         let line = ReferenceLine::new(
             (3.0, -4.0),

@@ -115,14 +115,31 @@ impl Segment {
     }
 
     /// Integral of the unit tangent over `[a, b]` (local arc lengths), by Gauss-Legendre.
+    ///
+    /// The heading at the nodes is the mid-point heading turned by a small angle `delta`
+    /// (at most [`SMALL_TURN`] over a knot interval on any road a vehicle drives): one
+    /// `sin_cos` and a series per node instead of one `sin_cos` per node, which was half the
+    /// time of planning and checking on fitted (all-clothoid) map routes.
     fn integrate(&self, a: f64, b: f64) -> (f64, f64) {
         let half = 0.5 * (b - a);
         let mid = 0.5 * (a + b);
+        // delta(t) = theta(mid + half t) - theta(mid) = d1 t + d2 t^2 on t in [-1, 1].
+        let d1 = self.kappa(mid) * half;
+        let d2 = 0.5 * self.sharpness() * half * half;
         let (mut sx, mut sy) = (0.0, 0.0);
-        for (t, w) in GL_NODES.iter().zip(GL_WEIGHTS.iter()) {
-            let th = self.theta(mid + half * t);
-            sx += w * th.cos();
-            sy += w * th.sin();
+        if d1.abs() + d2.abs() <= SMALL_TURN {
+            let (sm, cm) = self.theta(mid).sin_cos();
+            for (t, w) in GL_NODES.iter().zip(GL_WEIGHTS.iter()) {
+                let (sd, cd) = small_sin_cos(d1 * t + d2 * t * t);
+                sx += w * (cm * cd - sm * sd);
+                sy += w * (sm * cd + cm * sd);
+            }
+        } else {
+            for (t, w) in GL_NODES.iter().zip(GL_WEIGHTS.iter()) {
+                let (s, c) = self.theta(mid + half * t).sin_cos();
+                sx += w * c;
+                sy += w * s;
+            }
         }
         (sx * half, sy * half)
     }
@@ -151,6 +168,26 @@ impl Segment {
     pub fn end(&self) -> Frame {
         self.frame_at(self.length)
     }
+}
+
+/// Largest turn over half a knot interval for which [`small_sin_cos`] is used, rad.
+const SMALL_TURN: f64 = 0.25;
+
+/// `(sin x, cos x)` for `|x| <= SMALL_TURN` by their Taylor series to `x^11` and `x^12`:
+/// the first term left out is below `0.25^13 / 13! = 2.4e-18`.
+fn small_sin_cos(x: f64) -> (f64, f64) {
+    let x2 = x * x;
+    let s = x
+        * (1.0
+            - x2 / 6.0
+                * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (1.0 - x2 / 110.0)))));
+    let c = 1.0
+        - x2 / 2.0
+            * (1.0
+                - x2 / 12.0
+                    * (1.0
+                        - x2 / 30.0 * (1.0 - x2 / 56.0 * (1.0 - x2 / 90.0 * (1.0 - x2 / 132.0)))));
+    (s, c)
 }
 
 /// sin(x)/x, accurate near zero.
