@@ -75,6 +75,9 @@ pub fn run_qp(problem: &Problem, settings: &Settings, qp: QpChoice) -> Outcome {
     run_with(problem, settings, qp.backend().as_mut(), &mut |_| {})
 }
 
+/// What the independent check costs, in evaluations of an SQP iterate (see [`run_with`]).
+const CHECK_EVALUATIONS: f64 = 8.0;
+
 /// Largest penalty weight of the elastic re-solve, see [`run_with`].
 pub const ELASTIC_PENALTY: f64 = 1e6;
 
@@ -95,11 +98,21 @@ pub fn run_with(
     observer: Observer<'_>,
 ) -> Outcome {
     let started = Instant::now();
+    let full_time = settings.max_time;
+    // The deadline covers the independent check too (DESIGN "Bounded time": the planner
+    // returns by then): the SQP stops early enough to leave it the time of about
+    // CHECK_EVALUATIONS of its own evaluations (the check costs 8-10 on a junction and on a
+    // 1154 m map route).
+    let sqp_settings = Settings {
+        reserve_evaluations: settings.reserve_evaluations.max(CHECK_EVALUATIONS),
+        ..settings.clone()
+    };
+    let settings = &sqp_settings;
     let mut solution = sqp::solve_observed(problem, settings, backend, observer);
     let mut resolved = false;
     let undecided = matches!(solution.status, Status::QpFailure | Status::MaxIterations)
         && (solution.violation_max > settings.tol_violation || solution.violation_max.is_nan());
-    // The re-solve shares the run's deadline.
+    // The re-solve shares the SQP's deadline.
     let remaining = settings
         .max_time
         .map(|t| (t - started.elapsed().as_secs_f64()).max(0.0));
@@ -120,13 +133,23 @@ pub fn run_with(
             resolved = true;
         }
     }
-    let mut outcome = finish(problem, solution);
+    // A check that still runs at the run's deadline is cut short: the plan is not verified.
+    let deadline = full_time
+        .filter(|t| t.is_finite() && *t >= 0.0)
+        .map(|t| started + std::time::Duration::from_secs_f64(t));
+    let mut outcome = finish_until(problem, solution, deadline);
     outcome.elastic_resolve = resolved;
     outcome
 }
 
 /// Turns an SQP solution into a checked, measured outcome.
 pub fn finish(problem: &Problem, solution: Solution) -> Outcome {
+    finish_until(problem, solution, None)
+}
+
+/// [`finish`] whose independent check stops at `deadline`: an SQP optimum whose check did
+/// not finish is `time_limit`, not verified.
+pub fn finish_until(problem: &Problem, solution: Solution, deadline: Option<Instant>) -> Outcome {
     let started = Instant::now();
     let plan = Plan::new(
         &problem.road.line,
@@ -136,12 +159,13 @@ pub fn finish(problem: &Problem, solution: Solution) -> Outcome {
         &solution.kappas,
         &solution.states,
     );
-    let check = verify::check_problem(problem, &plan);
+    let check = verify::check_problem_until(problem, &plan, deadline);
     let verify_time_s = started.elapsed().as_secs_f64();
     let metrics = metrics::compute(&problem.road, &problem.vehicle, &problem.obstacles, &plan);
     let verified = check.ok;
     let status = match solution.status {
         Status::Optimal if verified => "optimal",
+        Status::Optimal if check.unfinished => "time_limit",
         Status::Optimal => "verification_failed",
         other => other.name(),
     };

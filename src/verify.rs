@@ -146,6 +146,9 @@ pub struct CheckReport {
     pub instants: usize,
     /// Every failure, in order of `s`.
     pub failures: Vec<Failure>,
+    /// The check reached its deadline before the end of the plan: what lies beyond the
+    /// failure `deadline` is unchecked, and `ok` is false.
+    pub unfinished: bool,
 }
 
 impl CheckReport {
@@ -224,7 +227,23 @@ impl CheckReport {
 /// Checks a plan against everything its problem demands: [`check`], plus the sampling
 /// (`s_0`, `ds`, `N`), the initial state and the fixed first input of the problem.
 pub fn check_problem(problem: &Problem, plan: &Plan) -> CheckReport {
-    let mut rep = check(&problem.road, &problem.vehicle, &problem.obstacles, plan);
+    check_problem_until(problem, plan, None)
+}
+
+/// [`check_problem`] that stops at `deadline` (the planner's `max_time`), reporting the rest
+/// of the plan as unchecked ([`CheckReport::unfinished`]).
+pub fn check_problem_until(
+    problem: &Problem,
+    plan: &Plan,
+    deadline: Option<std::time::Instant>,
+) -> CheckReport {
+    let mut rep = check_until(
+        &problem.road,
+        &problem.vehicle,
+        &problem.obstacles,
+        plan,
+        deadline,
+    );
     let rows = plan.samples.len();
     if rows != problem.n + 1 {
         rep.fail_detail(
@@ -297,6 +316,16 @@ pub fn check_problem(problem: &Problem, plan: &Plan) -> CheckReport {
 
 /// Checks a plan against the road, obstacles and vehicle limits.
 pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan) -> CheckReport {
+    check_until(road, vehicle, obstacles, plan, None)
+}
+
+fn check_until(
+    road: &Road,
+    vehicle: &Vehicle,
+    obstacles: &[Obstacle],
+    plan: &Plan,
+    deadline: Option<std::time::Instant>,
+) -> CheckReport {
     let mut rep = CheckReport {
         min_clearance: f64::INFINITY,
         min_clearance_road: f64::INFINITY,
@@ -384,6 +413,20 @@ pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan
         }
     }
     for i in 0..samples.len() - 1 {
+        if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            rep.fail_detail(
+                "deadline",
+                "vehicle",
+                samples[i].s,
+                f64::NAN,
+                format!(
+                    "the check stopped at the deadline: s >= {} is unchecked",
+                    samples[i].s
+                ),
+            );
+            rep.unfinished = true;
+            break;
+        }
         let k = samples[i].kappa;
         let l = ctx.drive_to_normal(&car, k, samples[i + 1].s, ds);
         let next = car.drive(vehicle, k, l, 200);
@@ -403,7 +446,9 @@ pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan
         car = next;
     }
     attained.push(inst_a.attained);
-    ctx.min_clearance(&mut rep, &stretches, &attained);
+    if !rep.unfinished {
+        ctx.min_clearance(&mut rep, &stretches, &attained);
+    }
     rep.failures.sort_by(|a, b| a.s.total_cmp(&b.s));
     rep.ok = rep.failures.is_empty();
     rep

@@ -4,10 +4,12 @@
 //! and infeasible roads end in a bounded number of SQP iterations.
 
 use std::process::Command;
+use std::time::Instant;
 use tractrix::ocp::Objective;
 use tractrix::pipeline::{self, Outcome};
 use tractrix::scenario::{builtin, Scenario};
 use tractrix::sqp::Settings;
+use tractrix::verify;
 
 const BIN: &str = env!("CARGO_BIN_EXE_tractrix");
 
@@ -141,4 +143,27 @@ fn report_has_the_fallback_count_and_the_time_split() {
     assert!(sum - split["verify"].as_f64().unwrap() <= solve + 1e-9);
     assert_eq!(report["settings"]["planner"]["max_time"], 60.0);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_check_cut_short_by_the_deadline_leaves_the_plan_unverified() {
+    let problem = builtin("paper-roundabout").unwrap().problem().unwrap();
+    let o = pipeline::run(&problem, &Settings::default());
+    assert_eq!(o.status, "optimal");
+    // The same optimum, finished once more with a deadline that has already passed.
+    let late = pipeline::finish_until(&problem, o.solution.clone(), Some(Instant::now()));
+    assert!(late.check.unfinished);
+    assert!(!late.verified && !late.check.ok);
+    assert_eq!(
+        late.status, "time_limit",
+        "an unchecked optimum is not optimal"
+    );
+    assert!(late
+        .check
+        .failures
+        .iter()
+        .any(|f| f.constraint == "deadline"));
+    // Without a deadline the check finishes and passes.
+    let full = verify::check_problem_until(&problem, &o.plan, None);
+    assert!(full.ok && !full.unfinished);
 }

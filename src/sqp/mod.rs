@@ -185,6 +185,8 @@ struct Sqp<'a> {
     qp_iterations: u64,
     history: Vec<IterationLog>,
     eval_time: f64,
+    /// Duration of the last evaluation, s.
+    last_eval_s: f64,
     t0: Instant,
     deadline: Option<Instant>,
     /// The best iterate without corridor violation: its cost and inputs.
@@ -236,6 +238,7 @@ impl<'a> Sqp<'a> {
             qp_iterations: 0,
             history: Vec::new(),
             eval_time: 0.0,
+            last_eval_s: 0.0,
             t0,
             deadline,
             best_feasible: None,
@@ -254,11 +257,26 @@ impl<'a> Sqp<'a> {
             Which::Correction => &mut self.soc,
         };
         self.evaluator.evaluate(kappas, true, ev);
-        self.eval_time += te.elapsed().as_secs_f64();
+        self.last_eval_s = te.elapsed().as_secs_f64();
+        self.eval_time += self.last_eval_s;
     }
 
+    /// The deadline of a QP: the SQP's, less the reserve after the solve.
+    fn qp_deadline(&self) -> Option<Instant> {
+        let reserve = self.settings.reserve_evaluations.max(0.0) * self.last_eval_s;
+        self.deadline.map(|d| {
+            d.checked_sub(std::time::Duration::from_secs_f64(reserve))
+                .unwrap_or(d)
+        })
+    }
+
+    /// True when the deadline has passed, or would pass during one more evaluation of an
+    /// iterate (an evaluation is not interrupted; on a long road it takes a large share of
+    /// an iteration) and the reserve after it ([`Settings::reserve_evaluations`]).
     fn past_deadline(&self) -> bool {
-        self.deadline.is_some_and(|d| Instant::now() >= d)
+        let ahead = (1.0 + self.settings.reserve_evaluations.max(0.0)) * self.last_eval_s;
+        self.deadline
+            .is_some_and(|d| Instant::now() + std::time::Duration::from_secs_f64(ahead) >= d)
     }
 
     /// Evaluates the start; when it leaves the road's frame (on a curve tighter than the
@@ -329,7 +347,7 @@ impl<'a> Sqp<'a> {
             self.mu,
             settings,
             backend,
-            self.deadline,
+            self.qp_deadline(),
         );
         self.qp_iterations += u64::from(self.ws.last_qp_iterations());
         match qp_status {
@@ -491,7 +509,7 @@ impl<'a> Sqp<'a> {
         }
         let st = self
             .ws
-            .solve_soc(&self.ev, &self.trial, backend, self.deadline);
+            .solve_soc(&self.ev, &self.trial, backend, self.qp_deadline());
         self.qp_iterations += u64::from(self.ws.last_qp_iterations());
         if !st.is_usable() {
             return rho;

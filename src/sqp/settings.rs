@@ -44,6 +44,10 @@ pub struct Settings {
     /// Wall-clock budget of a solve, s (DESIGN "Bounded time"): the SQP stops with
     /// [`Status::TimeLimit`](super::Status::TimeLimit) once it has passed.
     pub max_time: Option<f64>,
+    /// With `max_time`: stop early enough to leave this many times the duration of one
+    /// evaluation of an iterate before the deadline (time for the work after the solve, such
+    /// as the pipeline's independent check).
+    pub reserve_evaluations: f64,
 }
 
 impl Default for Settings {
@@ -65,6 +69,7 @@ impl Default for Settings {
             skip_far_points: true,
             epigraph_window: 1.0,
             max_time: None,
+            reserve_evaluations: 0.0,
         }
     }
 }

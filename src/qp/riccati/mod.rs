@@ -298,7 +298,15 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
     let zero = k.zero_step_objective(qp);
     let mut kept = false;
     let mut local = 0;
+    // An iteration is not interrupted: stop before one that would end past the deadline.
+    let mut last = Instant::now();
+    let mut iteration_time = std::time::Duration::ZERO;
     let status = loop {
+        let now = Instant::now();
+        if local > 0 {
+            iteration_time = now - last;
+        }
+        last = now;
         let m = k.residuals(qp);
         if !m.worst().is_finite() {
             return Err("non-finite iterates");
@@ -325,7 +333,7 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
         } else if kept && m.worst() > DETERIORATION * best {
             break None;
         }
-        if deadline.is_some_and(|t| Instant::now() >= t) {
+        if deadline.is_some_and(|t| Instant::now() + iteration_time >= t) {
             break Some(QpStatus::TimeLimit);
         }
         if local >= max_iter {
