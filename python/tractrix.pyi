@@ -29,8 +29,8 @@ class Plan:
         """True only when every constraint was re-checked on the returned plan and holds."""
     @property
     def report(self) -> Dict[str, Any]:
-        """The report.json content (``output::Report``; ``tractrix plan`` adds
-        ``violating``, ``plan_file`` and ``elastic_resolve``, which name its files)."""
+        """The report.json content (``output::Report``; ``tractrix plan`` adds only
+        ``plan_file``, the name of the file it wrote the plan to)."""
     @property
     def path(self) -> Dict[str, npt.NDArray[np.float64]]:
         """The plan, one array per path.csv column (``s, x, y, heading, kappa, e_y, e_psi,

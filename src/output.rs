@@ -110,6 +110,11 @@ pub struct Report {
     pub status: String,
     /// True only when every constraint was re-checked on the returned plan and holds.
     pub verified: bool,
+    /// The returned plan violates a constraint (`!verified`): `tractrix plan` then writes
+    /// it only on request, as `violating_path.csv`.
+    pub violating: bool,
+    /// The result comes from the capped-penalty elastic re-solve (`pipeline::run_with`).
+    pub elastic_resolve: bool,
     /// SQP iterations.
     pub sqp_iterations: usize,
     /// Interior-point iterations over all QPs.
@@ -295,6 +300,8 @@ impl Report {
             k: problem.k,
             status: o.status.into(),
             verified: o.verified,
+            violating: !o.verified,
+            elastic_resolve: o.elastic_resolve,
             sqp_iterations: o.solution.iterations,
             qp_iterations: o.solution.qp_iterations,
             solve_time_s: o.solution.solve_time_s,

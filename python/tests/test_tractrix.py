@@ -24,6 +24,7 @@ REPORT_KEYS = [
     "objective", "k", "status", "verified", "sqp_iterations", "solve_time_s", "cost",
     "max_left", "max_right", "area_left", "area_right", "area_left_minus_right",
     "area_left_ground", "area_right_ground", "min_clearance", "n_samples",
+    "violating", "elastic_resolve", "qp_fallbacks",
 ]
 
 
@@ -202,6 +203,7 @@ def test_presets_and_builtins():
 def test_infeasible_plan_has_a_diagnosis():
     plan = tractrix.plan(tractrix.builtin("narrow-curve"), ds=0.5)
     assert plan.status != "optimal" and not plan.verified
+    assert plan.report["violating"] is True
     assert plan.report["diagnosis"], plan.report
     d = plan.report["diagnosis"][0]
     assert {"constraint", "body", "s_start", "s_end", "violation"} <= set(d)

@@ -151,9 +151,7 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
     }
     let mut json = serde_json::to_value(&report).context("cannot serialise the report")?;
     if let Some(obj) = json.as_object_mut() {
-        obj.insert("violating".into(), violating.into());
         obj.insert("plan_file".into(), plan_file.into());
-        obj.insert("elastic_resolve".into(), outcome.elastic_resolve.into());
     }
     let text = serde_json::to_string_pretty(&json).context("cannot serialise the report")?;
     write(&dir.join("report.json"), &text)?;
