@@ -1032,8 +1032,8 @@ fn results_md(d: &ReportData) -> String {
         let _ = writeln!(
             s,
             "6. **Solver and times.** The paper solves each SQP subproblem with CVX in MATLAB on an i7-6820HQ; we use a \
-             trust-region SQP in Rust whose QPs a stage-wise (Riccati) interior-point method solves, with Clarabel as \
-             its fallback, on a two-core machine shared with other jobs. Absolute times are not comparable. Relative to the slowest of j1–j3, the paper's j4 takes {:.1}x and \
+             trust-region SQP in Rust whose QPs a stage-wise (Riccati) interior-point method solves (no fallback; Clarabel \
+             is the reference in the tests), on a two-core machine. Absolute times are not comparable. Relative to the slowest of j1–j3, the paper's j4 takes {:.1}x and \
              its j5 {:.0}x; ours take {:.0}x and {:.0}x. Our j4 is the outlier: the trust region converges only linearly \
              on its flat optimum (item 2).",
             13.53 / 22.03,
