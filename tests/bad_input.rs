@@ -538,6 +538,24 @@ fn horizon_below_two_samples() {
 }
 
 #[test]
+fn max_time_zero() {
+    bad_planner(
+        "max_time_zero",
+        "ds = 0.5\nmax_time = 0.0",
+        &["planner.max_time", "positive finite time", "got 0"],
+    );
+}
+
+#[test]
+fn max_time_nan() {
+    bad_planner(
+        "max_time_nan",
+        "ds = 0.5\nmax_time = nan",
+        &["planner.max_time", "got NaN"],
+    );
+}
+
+#[test]
 fn millions_of_samples() {
     bad_planner(
         "millions_of_samples",
