@@ -98,10 +98,11 @@ pub fn run_with(
     observer: Observer<'_>,
 ) -> Outcome {
     let started = Instant::now();
-    let full_time = settings.max_time;
+    // A check that still runs at the run's deadline is cut short: the plan is not verified.
+    let deadline = settings.deadline(started);
     // The deadline covers the independent check too (DESIGN "Bounded time": the planner
     // returns by then): the SQP stops early enough to leave it the time of about
-    // CHECK_EVALUATIONS of its own evaluations (the check costs 8-10 on a junction and on a
+    // CHECK_EVALUATIONS of its own evaluations (the check costs 5-10 on a junction and on a
     // 1154 m map route).
     let sqp_settings = Settings {
         reserve_evaluations: settings.reserve_evaluations.max(CHECK_EVALUATIONS),
@@ -133,10 +134,6 @@ pub fn run_with(
             resolved = true;
         }
     }
-    // A check that still runs at the run's deadline is cut short: the plan is not verified.
-    let deadline = full_time
-        .filter(|t| t.is_finite() && *t >= 0.0)
-        .map(|t| started + std::time::Duration::from_secs_f64(t));
     let mut outcome = finish_until(problem, solution, deadline);
     outcome.elastic_resolve = resolved;
     outcome

@@ -212,10 +212,7 @@ impl<'a> Sqp<'a> {
         if settings.skip_far_points {
             evaluator = evaluator.skipping_far_points(settings.activation_distance);
         }
-        let deadline = settings
-            .max_time
-            .filter(|t| t.is_finite() && *t >= 0.0)
-            .map(|t| t0 + std::time::Duration::from_secs_f64(t));
+        let deadline = settings.deadline(t0);
         Sqp {
             problem,
             settings,

@@ -50,6 +50,16 @@ pub struct Settings {
     pub reserve_evaluations: f64,
 }
 
+impl Settings {
+    /// When a solve started at `start` must end: `max_time` later (none without a finite,
+    /// non-negative `max_time`).
+    pub fn deadline(&self, start: std::time::Instant) -> Option<std::time::Instant> {
+        self.max_time
+            .filter(|t| t.is_finite() && *t >= 0.0)
+            .map(|t| start + std::time::Duration::from_secs_f64(t))
+    }
+}
+
 impl Default for Settings {
     fn default() -> Self {
         Settings {
