@@ -17,6 +17,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod body;
+pub mod drive;
 pub mod error;
 pub mod evaluation;
 pub mod model;
