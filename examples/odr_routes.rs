@@ -16,7 +16,7 @@
 use std::path::{Path, PathBuf};
 use tractrix::figures::{plan_figure, profiles_figure};
 use tractrix::output::{path_csv, Report};
-use tractrix::pipeline;
+use tractrix::pipeline::{self, PlanStatus};
 use tractrix::scenario::Scenario;
 use tractrix::sqp::Settings;
 
@@ -93,7 +93,7 @@ fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn st
             .map(|d| d.violation)
             .fold(0.0, f64::max)
     };
-    let wider = if o.status == "optimal" {
+    let wider = if o.status == PlanStatus::Optimal {
         "-".to_string()
     } else {
         format!("{:.2} / {:.2}", need("road_left"), need("road_right"))

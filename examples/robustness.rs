@@ -7,7 +7,7 @@
 //! scenario. Prints one line per scenario and the summary figures.
 
 use std::time::Instant;
-use tractrix::pipeline;
+use tractrix::pipeline::{self, PlanStatus};
 use tractrix::scenario::random::{feasible, Options};
 use tractrix::sqp::Settings;
 
@@ -42,7 +42,7 @@ fn main() {
         n_obstacles += pb.obstacles.len();
         total_length += pb.road.length();
         let o = pipeline::run(&pb, &settings);
-        let ok = o.status == "optimal" && o.verified;
+        let ok = o.status == PlanStatus::Optimal && o.verified;
         resolves += usize::from(o.elastic_resolve);
         converged += usize::from(ok);
         iterations.push(o.solution.iterations);

@@ -56,3 +56,15 @@ impl Error {
 
 /// Result with [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// A number for messages: at most three decimals, or short scientific form when it is huge,
+/// tiny or not finite (a 1e308 is not printed with 300 digits).
+pub(crate) fn short(x: f64) -> String {
+    if x.is_finite() && (x == 0.0 || (1e-3..1e6).contains(&x.abs())) {
+        format!("{}", (x * 1000.0).round() / 1000.0)
+    } else if x.is_finite() {
+        format!("{x:.3e}")
+    } else {
+        format!("{x}")
+    }
+}

@@ -157,7 +157,7 @@ pub struct Report {
     /// K of weighted-centering.
     pub k: f64,
     /// Status.
-    pub status: String,
+    pub status: crate::pipeline::PlanStatus,
     /// True only when every constraint was re-checked on the returned plan and holds.
     pub verified: bool,
     /// The returned plan violates a constraint (`!verified`): `tractrix plan` then writes
@@ -350,7 +350,7 @@ impl Report {
             objective: problem.objective.name().into(),
             objective_alias: problem.objective.alias().into(),
             k: problem.k,
-            status: o.status.into(),
+            status: o.status,
             verified: o.verified,
             violating: !o.verified,
             elastic_resolve: o.elastic_resolve,

@@ -4,7 +4,7 @@
 use crate::ocp::{Corridor, Evaluation, Evaluator, ObstacleInfo, Problem};
 use crate::plan::Plan;
 use crate::qp::{QpBackend, QpChoice};
-use crate::sqp::{self, Observer, Settings, Solution, Status};
+use crate::sqp::{self, Observer, Settings, Solution, Start, Status, Workspace};
 use crate::verify::{self, CheckReport};
 use crate::{metrics, metrics::Metrics};
 use serde::Serialize;
@@ -27,12 +27,99 @@ pub struct Diagnosis {
     pub violation: f64,
 }
 
+/// How a plan run ended (`report.json` `status`): the SQP's verdict, checked independently.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PlanStatus {
+    /// A converged plan that satisfies every constraint; with [`Outcome::verified`] the
+    /// independent check agrees.
+    Optimal,
+    /// The SQP converged, or stalled, on a plan that still violates a constraint: no plan was
+    /// found; the outcome's diagnosis says where.
+    Infeasible,
+    /// The iteration limit came first.
+    MaxIterations,
+    /// The QP backend failed repeatedly.
+    QpFailure,
+    /// No first iterate could be evaluated (the vehicle leaves the road's frame).
+    InvalidStart,
+    /// The deadline (`max_time`) came first; the plan is the best verified iterate when
+    /// [`Outcome::verified`], else the last one.
+    TimeLimit,
+    /// The SQP reported an optimum that the independent check rejects.
+    VerificationFailed,
+}
+
+impl PlanStatus {
+    /// Every status, in the order above.
+    pub const ALL: [PlanStatus; 7] = [
+        PlanStatus::Optimal,
+        PlanStatus::Infeasible,
+        PlanStatus::MaxIterations,
+        PlanStatus::QpFailure,
+        PlanStatus::InvalidStart,
+        PlanStatus::TimeLimit,
+        PlanStatus::VerificationFailed,
+    ];
+
+    /// The name in `report.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlanStatus::Optimal => "optimal",
+            PlanStatus::Infeasible => "infeasible",
+            PlanStatus::MaxIterations => "max_iterations",
+            PlanStatus::QpFailure => "qp_failure",
+            PlanStatus::InvalidStart => "invalid_start",
+            PlanStatus::TimeLimit => "time_limit",
+            PlanStatus::VerificationFailed => "verification_failed",
+        }
+    }
+
+    /// The status of that name.
+    pub fn parse(name: &str) -> Option<PlanStatus> {
+        Self::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// Names, comma-separated (`optimal, infeasible`).
+    pub fn list(statuses: &[PlanStatus]) -> String {
+        let names: Vec<&str> = statuses.iter().map(|s| s.name()).collect();
+        names.join(", ")
+    }
+
+    /// The outcome's status for an SQP status, before the independent check.
+    fn from_sqp(status: Status) -> PlanStatus {
+        match status {
+            Status::Optimal => PlanStatus::Optimal,
+            Status::Infeasible => PlanStatus::Infeasible,
+            Status::MaxIterations => PlanStatus::MaxIterations,
+            Status::QpFailure => PlanStatus::QpFailure,
+            Status::InvalidStart => PlanStatus::InvalidStart,
+            Status::TimeLimit => PlanStatus::TimeLimit,
+        }
+    }
+}
+
+impl std::fmt::Display for PlanStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl Serialize for PlanStatus {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
 /// Everything a plan run produces.
 #[derive(Debug, Clone)]
 pub struct Outcome {
-    /// Final status name: the SQP status, except that an SQP optimum failing the
-    /// independent check becomes `verification_failed`.
-    pub status: &'static str,
+    /// Final status: the SQP's, except that an SQP optimum failing the independent check is
+    /// [`PlanStatus::VerificationFailed`] (or [`PlanStatus::TimeLimit`] when the check was cut
+    /// short by the deadline).
+    pub status: PlanStatus,
     /// True when the independent check passed on the returned plan.
     pub verified: bool,
     /// SQP result.
@@ -53,6 +140,13 @@ pub struct Outcome {
     pub elastic_resolve: bool,
     /// Wall time of the independent check, s.
     pub verify_time_s: f64,
+}
+
+impl Outcome {
+    /// True for a plan to use: optimal, and the independent check agrees.
+    pub fn is_verified_optimum(&self) -> bool {
+        self.status == PlanStatus::Optimal && self.verified
+    }
 }
 
 /// Plans with the default QP backend ([`QpChoice::default`]).
@@ -97,6 +191,26 @@ pub fn run_with(
     backend: &mut dyn QpBackend,
     observer: Observer<'_>,
 ) -> Outcome {
+    run_in(
+        problem,
+        settings,
+        backend,
+        &mut Workspace::default(),
+        Start::Cold,
+        observer,
+    )
+}
+
+/// [`run_with`] from `start`, in the SQP buffers of `work` (kept by a planner that plans
+/// again and again).
+pub fn run_in(
+    problem: &Problem,
+    settings: &Settings,
+    backend: &mut dyn QpBackend,
+    work: &mut Workspace,
+    start: Start,
+    observer: Observer<'_>,
+) -> Outcome {
     let started = Instant::now();
     // A check that still runs at the run's deadline is cut short: the plan is not verified.
     let deadline = settings.deadline(started);
@@ -109,7 +223,7 @@ pub fn run_with(
         ..settings.clone()
     };
     let settings = &sqp_settings;
-    let mut solution = sqp::solve_observed(problem, settings, backend, observer);
+    let mut solution = sqp::solve_in(problem, settings, backend, work, start, started, observer);
     let mut resolved = false;
     let undecided = matches!(solution.status, Status::QpFailure | Status::MaxIterations)
         && (solution.violation_max > settings.tol_violation || solution.violation_max.is_nan());
@@ -124,7 +238,15 @@ pub fn run_with(
             max_time: remaining,
             ..settings.clone()
         };
-        let mut second = sqp::solve_observed(problem, &elastic, backend, observer);
+        let mut second = sqp::solve_in(
+            problem,
+            &elastic,
+            backend,
+            work,
+            Start::Cold,
+            Instant::now(),
+            observer,
+        );
         if matches!(second.status, Status::Optimal | Status::Infeasible) {
             second.iterations += solution.iterations;
             second.qp_iterations += solution.qp_iterations;
@@ -161,14 +283,14 @@ pub fn finish_until(problem: &Problem, solution: Solution, deadline: Option<Inst
     let metrics = metrics::compute(&problem.road, &problem.vehicle, &problem.obstacles, &plan);
     let verified = check.ok;
     let status = match solution.status {
-        Status::Optimal if verified => "optimal",
-        Status::Optimal if check.unfinished => "time_limit",
-        Status::Optimal => "verification_failed",
-        other => other.name(),
+        Status::Optimal if verified => PlanStatus::Optimal,
+        Status::Optimal if check.unfinished => PlanStatus::TimeLimit,
+        Status::Optimal => PlanStatus::VerificationFailed,
+        other => PlanStatus::from_sqp(other),
     };
     let corridor = Corridor::new(problem);
     let mut diagnosis = Vec::new();
-    if status != "optimal" {
+    if status != PlanStatus::Optimal {
         diagnosis = diagnose(problem, &solution, &check);
     }
     Outcome {

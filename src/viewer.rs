@@ -29,7 +29,7 @@ pub struct ViewerPlan<'a> {
     /// Shown in the plan selector (`j3`, `driven`).
     pub name: &'a str,
     /// `optimal`, `infeasible`, ...
-    pub status: &'a str,
+    pub status: crate::pipeline::PlanStatus,
     /// True when the independent check passed.
     pub verified: bool,
     /// The motion, one row per sample.
@@ -89,7 +89,7 @@ struct UnitData {
 #[derive(Serialize)]
 struct PlanData {
     name: String,
-    status: String,
+    status: crate::pipeline::PlanStatus,
     verified: bool,
     s: Vec<f64>,
     /// Per sample, one `[x, y, heading]` per unit.
@@ -209,7 +209,7 @@ fn plan_data(problem: &Problem, p: &ViewerPlan) -> PlanData {
     };
     PlanData {
         name: p.name.to_string(),
-        status: p.status.to_string(),
+        status: p.status,
         verified: p.verified,
         s: samples.iter().map(|x| x.s).collect(),
         poses,

@@ -68,7 +68,7 @@ pub struct Round {
     /// `initial`, `grow` or `shrink`.
     pub kind: &'static str,
     /// Status of the plan on this round's road.
-    pub status: String,
+    pub status: crate::pipeline::PlanStatus,
     /// True when verified.
     pub verified: bool,
     /// Widened area on the left of this round's road, m^2 (s-e plane).
@@ -103,7 +103,7 @@ pub struct Widening {
 impl Widening {
     /// True when the widened road plans optimal and verified.
     pub fn feasible(&self) -> bool {
-        self.outcome.status == "optimal" && self.outcome.verified
+        self.outcome.is_verified_optimum()
     }
 }
 
@@ -124,10 +124,10 @@ pub fn widen(scenario: &Scenario, settings: &Settings, opts: &WidenSettings) -> 
     let original = pipeline::run(&original_problem, settings);
     let road0 = original_problem.road.clone();
     let mut rounds = Vec::new();
-    let ok = |o: &Outcome| o.status == "optimal" && o.verified;
+    let ok = |o: &Outcome| o.is_verified_optimum();
     rounds.push(Round {
         kind: "initial",
-        status: original.status.to_string(),
+        status: original.status,
         verified: original.verified,
         area_left: 0.0,
         area_right: 0.0,
@@ -161,7 +161,7 @@ pub fn widen(scenario: &Scenario, settings: &Settings, opts: &WidenSettings) -> 
             let (al, ar) = grid.areas(&road0, &widths);
             rounds.push(Round {
                 kind: "grow",
-                status: o.status.to_string(),
+                status: o.status,
                 verified: o.verified,
                 area_left: al,
                 area_right: ar,
@@ -187,7 +187,7 @@ pub fn widen(scenario: &Scenario, settings: &Settings, opts: &WidenSettings) -> 
             let o = pipeline::run(&pb, settings);
             rounds.push(Round {
                 kind: "shrink",
-                status: o.status.to_string(),
+                status: o.status,
                 verified: o.verified,
                 area_left: al,
                 area_right: ar,

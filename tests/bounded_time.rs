@@ -6,7 +6,7 @@
 use std::process::Command;
 use std::time::Instant;
 use tractrix::ocp::Objective;
-use tractrix::pipeline::{self, Outcome};
+use tractrix::pipeline::{self, Outcome, PlanStatus};
 use tractrix::scenario::{builtin, Scenario};
 use tractrix::sqp::Settings;
 use tractrix::verify;
@@ -28,7 +28,7 @@ fn a_deadline_that_passes_ends_time_limit_with_a_checked_plan() {
     // j5 on the tight junction needs tens of SQP iterations; a millisecond is far too
     // little, whatever the machine.
     let o = plan("junction-right90", Objective::MaxSideDeviation, Some(1e-3));
-    assert_eq!(o.status, "time_limit");
+    assert_eq!(o.status, PlanStatus::TimeLimit);
     // The flag is the independent check's verdict on the plan returned, nothing else.
     assert_eq!(o.verified, o.check.ok);
     assert!(
@@ -36,7 +36,7 @@ fn a_deadline_that_passes_ends_time_limit_with_a_checked_plan() {
         "a plan that is not optimal is diagnosed"
     );
     let full = plan("junction-right90", Objective::MaxSideDeviation, None);
-    assert_eq!(full.status, "optimal");
+    assert_eq!(full.status, PlanStatus::Optimal);
     assert!(o.solution.iterations < full.solution.iterations);
 }
 
@@ -48,7 +48,7 @@ fn a_generous_deadline_changes_nothing() {
         Objective::WeightedCentering,
         Some(600.0),
     );
-    assert_eq!(bounded.status, "optimal");
+    assert_eq!(bounded.status, PlanStatus::Optimal);
     assert_eq!(bounded.solution.iterations, free.solution.iterations);
     assert_eq!(bounded.solution.kappas, free.solution.kappas);
 }
@@ -63,7 +63,7 @@ fn tight_junction_converges_in_few_sqp_iterations() {
         Objective::WeightedCentering,
     ] {
         let o = plan("junction-right90", objective, None);
-        assert_eq!(o.status, "optimal", "{}", objective.alias());
+        assert_eq!(o.status, PlanStatus::Optimal, "{}", objective.alias());
         assert!(o.verified);
         assert!(
             o.solution.iterations <= 12,
@@ -78,7 +78,7 @@ fn tight_junction_converges_in_few_sqp_iterations() {
 fn infeasible_roads_are_diagnosed_in_a_bounded_number_of_iterations() {
     for name in ["blocked-road", "narrow-curve", "tight-curve"] {
         let o = plan(name, Objective::WeightedCentering, None);
-        assert_eq!(o.status, "infeasible", "{name}");
+        assert_eq!(o.status, PlanStatus::Infeasible, "{name}");
         assert!(!o.diagnosis.is_empty(), "{name}");
         assert!(
             o.solution.iterations <= 30,
@@ -149,13 +149,14 @@ fn report_has_the_fallback_count_and_the_time_split() {
 fn a_check_cut_short_by_the_deadline_leaves_the_plan_unverified() {
     let problem = builtin("paper-roundabout").unwrap().problem().unwrap();
     let o = pipeline::run(&problem, &Settings::default());
-    assert_eq!(o.status, "optimal");
+    assert_eq!(o.status, PlanStatus::Optimal);
     // The same optimum, finished once more with a deadline that has already passed.
     let late = pipeline::finish_until(&problem, o.solution.clone(), Some(Instant::now()));
     assert!(late.check.unfinished);
     assert!(!late.verified && !late.check.ok);
     assert_eq!(
-        late.status, "time_limit",
+        late.status,
+        PlanStatus::TimeLimit,
         "an unchecked optimum is not optimal"
     );
     assert!(late

@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use tractrix::pipeline;
+use tractrix::pipeline::{self, PlanStatus};
 use tractrix::road::fit::FitOptions;
 use tractrix::road::source::commonroad::{road_from_lanelets, LaneletEdges};
 use tractrix::road::Road;
@@ -188,7 +188,7 @@ fn smoke_file_passes_the_parked_car_on_the_three_lane_road() {
     let Some((sc, o)) = plan(SMOKE, "lanelets = [1]\nedges = \"road\"", "scania-24m") else {
         return;
     };
-    assert_eq!(o.status, "optimal");
+    assert_eq!(o.status, PlanStatus::Optimal);
     assert!(o.verified);
     let problem = sc.problem().unwrap();
     // the parked car (staticObstacle 43, lanelet 2) is an obstacle of the problem, wholly
@@ -210,7 +210,7 @@ fn smoke_file_passes_the_parked_car_on_the_three_lane_road() {
         "scania-24m",
     )
     .unwrap();
-    assert_ne!(o.status, "optimal");
+    assert_ne!(o.status, PlanStatus::Optimal);
     assert!(!o.verified);
     assert!(
         o.diagnosis.iter().any(|d| d.constraint == "obstacle:0"),
@@ -224,7 +224,7 @@ fn loading_bay_aisle_plans_beside_the_dock_polygons() {
     let Some((sc, o)) = plan(BAY, "lanelets = [2]\nedges = \"road\"", "scania-24m") else {
         return;
     };
-    assert_eq!(o.status, "optimal");
+    assert_eq!(o.status, PlanStatus::Optimal);
     assert!(o.verified);
     let c = sc.commonroad_road().unwrap();
     // some dock polygons reach into the three-lane aisle, most lie beside it
@@ -247,7 +247,7 @@ fn starnberg_corner_is_diagnosed_in_the_lane_and_planned_over_the_opposite_lane(
     ) else {
         return;
     };
-    assert_eq!(o.status, "infeasible");
+    assert_eq!(o.status, PlanStatus::Infeasible);
     assert!(!o.verified);
     assert!(o.diagnosis.iter().any(|d| d.constraint == "road_left"));
     let (_, o) = plan(
@@ -256,7 +256,7 @@ fn starnberg_corner_is_diagnosed_in_the_lane_and_planned_over_the_opposite_lane(
         "cebon-17m",
     )
     .unwrap();
-    assert_eq!(o.status, "optimal");
+    assert_eq!(o.status, PlanStatus::Optimal);
     assert!(o.verified);
     // the corner is cut over the opposite lane: the body reaches more than a lane's half
     // width to the left

@@ -13,6 +13,7 @@ use tractrix::evaluation::{
     AfterCurve, KPoint, KSearch, TableRow,
 };
 use tractrix::ocp::Objective;
+use tractrix::pipeline::PlanStatus;
 use tractrix::scenario::{builtin, SegmentFile, VehicleSpec};
 use tractrix::sqp::Settings;
 
@@ -96,7 +97,7 @@ fn point(road: usize, k: f64, a: f64, status: &str) -> KPoint {
     KPoint {
         road,
         k,
-        status: status.into(),
+        status: PlanStatus::parse(status).expect("a status name"),
         verified: status == "optimal",
         area_left_minus_right: a,
         ground_left_minus_right: a - 40.0,
@@ -164,7 +165,7 @@ fn best_k_minimises_the_summed_imbalance_over_complete_grid_values() {
     assert_eq!(s.usable_roads(), vec![0]);
     assert_eq!(
         s.failed_roads(),
-        vec![("b-right".to_string(), vec!["invalid_start".to_string()])]
+        vec![("b-right".to_string(), vec![PlanStatus::InvalidStart])]
     );
     let b = s.best_overall().unwrap();
     assert!(b.complete && b.roads == 1);
@@ -235,7 +236,7 @@ fn compare_library_runs_in_order_and_tables_match_the_runs() {
     assert_eq!(runs.len(), 2);
     let rows: Vec<TableRow> = runs.iter().map(TableRow::from_run).collect();
     for (r, run) in rows.iter().zip(&runs) {
-        assert_eq!(r.status, "optimal");
+        assert_eq!(r.status, PlanStatus::Optimal);
         assert!(r.verified);
         assert_eq!(r.max_left, run.outcome.metrics.max_left);
         assert_eq!(
@@ -491,7 +492,9 @@ fn paper_uturn_comparison_reproduces_the_papers_ordering() {
     let runs = compare(problems, &Settings::default(), None, &|_| ()).unwrap();
     let rows: Vec<TableRow> = runs.iter().map(TableRow::from_run).collect();
     print!("{}", table_markdown(&rows));
-    assert!(rows.iter().all(|r| r.status == "optimal" && r.verified));
+    assert!(rows
+        .iter()
+        .all(|r| r.status == PlanStatus::Optimal && r.verified));
     let by = |a: &str| rows.iter().find(|r| r.alias == a).unwrap();
     fn others<'a>(rows: &'a [TableRow], a: &'a str) -> impl Iterator<Item = &'a TableRow> {
         rows.iter().filter(move |r| r.alias != a)

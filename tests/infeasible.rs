@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 use std::path::Path;
 use std::process::Command;
-use tractrix::pipeline::{self, Diagnosis, Outcome};
+use tractrix::pipeline::{self, Diagnosis, Outcome, PlanStatus};
 use tractrix::scenario::builtin;
 use tractrix::sqp::Settings;
 
@@ -37,7 +37,7 @@ fn show(o: &Outcome) -> String {
 #[test]
 fn blocked_road_names_the_obstacle() {
     let o = plan("blocked-road");
-    assert_eq!(o.status, "infeasible", "{}", show(&o));
+    assert_eq!(o.status, PlanStatus::Infeasible, "{}", show(&o));
     assert!(!o.verified);
     // The box covers s = 15 .. 17 and the whole 7 m road; the vehicle is 2.54 m wide.
     let hit: Vec<_> = o
@@ -59,7 +59,7 @@ fn blocked_road_names_the_obstacle() {
 #[test]
 fn narrow_curve_names_the_road_edges_on_the_curve() {
     let o = plan("narrow-curve");
-    assert_eq!(o.status, "infeasible", "{}", show(&o));
+    assert_eq!(o.status, PlanStatus::Infeasible, "{}", show(&o));
     assert!(!o.verified);
     // The arc runs from s = 5 for 60 degrees at radius 20 m.
     let (a, b) = (5.0, 5.0 + PI / 3.0 * 20.0);
@@ -92,7 +92,7 @@ fn narrow_curve_names_the_road_edges_on_the_curve() {
 #[test]
 fn tight_curve_names_the_curvature_limit() {
     let o = plan("tight-curve");
-    assert_eq!(o.status, "infeasible", "{}", show(&o));
+    assert_eq!(o.status, PlanStatus::Infeasible, "{}", show(&o));
     assert!(!o.verified);
     // Arc: s = 5 .. 5 + (pi/2) / 0.2, curvature 0.2 against max_curvature 0.1.
     let (a, b) = (5.0, 5.0 + 0.5 * PI / 0.2);

@@ -3,7 +3,7 @@
 //! the planner's constraint rows or its checker.
 
 use geo::{Contains, Intersects, LineString, Polygon};
-use tractrix::pipeline;
+use tractrix::pipeline::{self, PlanStatus};
 use tractrix::scenario::builtin;
 use tractrix::sqp::Settings;
 use tractrix::vehicle::{body_corners, Body};
@@ -16,7 +16,7 @@ fn obstacle_plan_clears_both_obstacles_and_stays_on_the_road() {
         "paper-obstacles: {} in {} iterations, {:.3} s; min clearance {:.3} m",
         o.status, o.solution.iterations, o.solution.solve_time_s, o.metrics.min_clearance
     );
-    assert_eq!(o.status, "optimal", "{:?}", o.diagnosis);
+    assert_eq!(o.status, PlanStatus::Optimal, "{:?}", o.diagnosis);
     assert!(o.verified);
 
     // The road of this U-turn does not overlap itself, so it is one simple polygon:

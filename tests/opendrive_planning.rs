@@ -6,7 +6,7 @@
 use std::f64::consts::FRAC_PI_2;
 use std::path::PathBuf;
 
-use tractrix::pipeline;
+use tractrix::pipeline::{self, PlanStatus};
 use tractrix::road::fit::{EdgeSide, FitOptions, FittedRoad};
 use tractrix::road::source::opendrive::road_from_route;
 use tractrix::scenario::{PlannerSpec, RoadSpec, Scenario, VehicleSpec};
@@ -444,7 +444,7 @@ ds = 0.25
     assert!((problem.road.length() - 60.0).abs() < 1e-9);
     assert!((problem.road.left_width(30.0) - 1.75).abs() < 1e-12);
     let out = pipeline::run(&problem, &Settings::default());
-    assert_eq!(out.status, "optimal");
+    assert_eq!(out.status, PlanStatus::Optimal);
     assert!(out.verified);
     // The lane is 3.5 m, the vehicle 2.54 m: it stays inside with 0.48 m to spare.
     assert!(out.metrics.max_left <= 1.75 + 1e-9 && out.metrics.max_right <= 1.75 + 1e-9);
@@ -722,7 +722,12 @@ fn every_real_file_plans_a_short_stretch() {
             out.metrics.max_right,
             out.solution.solve_time_s
         );
-        assert_eq!(out.status, "optimal", "{file}: {:?}", out.diagnosis);
+        assert_eq!(
+            out.status,
+            PlanStatus::Optimal,
+            "{file}: {:?}",
+            out.diagnosis
+        );
         assert!(out.verified, "{file}");
     }
 }
@@ -859,7 +864,7 @@ fn too_narrow_lane_is_diagnosed_and_the_widened_lane_fits() {
         pipeline::run(&problem, &Settings::default())
     };
     let narrow = plan(3.5);
-    assert_ne!(narrow.status, "optimal");
+    assert_ne!(narrow.status, PlanStatus::Optimal);
     assert!(!narrow.verified);
     let need = narrow
         .diagnosis
@@ -874,7 +879,7 @@ fn too_narrow_lane_is_diagnosed_and_the_widened_lane_fits() {
         narrow.diagnosis
     );
     let wide = plan(3.5 + 2.0 * (need + 0.1));
-    assert_eq!(wide.status, "optimal", "{:?}", wide.diagnosis);
+    assert_eq!(wide.status, PlanStatus::Optimal, "{:?}", wide.diagnosis);
     assert!(wide.verified);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -934,7 +939,7 @@ fn width_step_becomes_a_ramp_and_the_plan_verifies() {
     }
     let problem = sc.problem().unwrap();
     let out = pipeline::run(&problem, &Settings::default());
-    assert_eq!(out.status, "optimal", "{:?}", out.diagnosis);
+    assert_eq!(out.status, PlanStatus::Optimal, "{:?}", out.diagnosis);
     assert!(out.verified, "{:?}", out.check.summary());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -4,7 +4,7 @@
 
 use tractrix::ocp::Objective;
 use tractrix::output::{path_csv, read_path_csv};
-use tractrix::pipeline::{self, Outcome};
+use tractrix::pipeline::{self, Outcome, PlanStatus};
 use tractrix::scenario::builtin;
 use tractrix::sqp::Settings;
 
@@ -25,7 +25,7 @@ fn plan(name: &str, objective: Objective) -> (tractrix::ocp::Problem, Outcome) {
     );
     assert_eq!(
         o.status,
-        "optimal",
+        PlanStatus::Optimal,
         "{name} {}: {:?}",
         objective.alias(),
         o.diagnosis

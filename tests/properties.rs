@@ -13,7 +13,7 @@
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use tractrix::output::{path_csv, read_path_csv, Report};
-use tractrix::pipeline::{self, Outcome};
+use tractrix::pipeline::{self, Outcome, PlanStatus};
 use tractrix::scenario::random::{arbitrary, feasible, Options};
 use tractrix::scenario::Scenario;
 use tractrix::sqp::Settings;
@@ -56,7 +56,7 @@ fn plan(sc: &Scenario) -> (tractrix::ocp::Problem, Outcome) {
 
 /// The plan a run claims is valid must pass the check again from its `path.csv` text.
 fn assert_honest(pb: &tractrix::ocp::Problem, o: &Outcome, sc: &Scenario) {
-    if o.status == "optimal" {
+    if o.status == PlanStatus::Optimal {
         assert!(o.verified, "optimal but not verified: {}", sc.to_toml());
     }
     if o.verified {
@@ -69,7 +69,7 @@ fn assert_honest(pb: &tractrix::ocp::Problem, o: &Outcome, sc: &Scenario) {
             rep.summary()
         );
     } else {
-        assert_ne!(o.status, "optimal");
+        assert_ne!(o.status, PlanStatus::Optimal);
         assert!(
             !o.diagnosis.is_empty(),
             "status {} without a diagnosis: {}",
@@ -107,7 +107,7 @@ proptest! {
         let (pb, o) = plan(&sc);
         assert_honest(&pb, &o, &sc);
         prop_assert!(
-            o.status == "optimal" && o.verified,
+            o.status == PlanStatus::Optimal && o.verified,
             "seed {}: status {}, verified {}\n{}",
             seed, o.status, o.verified, sc.to_toml()
         );

@@ -13,7 +13,7 @@
 //! optimal value is compared, to the SQP's own stopping tolerance for these objectives.
 
 use tractrix::ocp::Objective;
-use tractrix::pipeline::{self, Outcome};
+use tractrix::pipeline::{self, Outcome, PlanStatus};
 use tractrix::qp::QpChoice;
 use tractrix::scenario::builtin;
 use tractrix::sqp::Settings;
@@ -55,7 +55,7 @@ fn same_plan(name: &str, objective: Objective) {
         b.solution.solve_time_s,
     );
     for o in [&a, &b] {
-        assert_eq!(o.status, "optimal", "{:?}", o.diagnosis);
+        assert_eq!(o.status, PlanStatus::Optimal, "{:?}", o.diagnosis);
         assert!(o.verified);
     }
     // Issue 14's criterion: the objective changes by at most 1e-6 relative, or improves.
@@ -104,7 +104,7 @@ fn same_value(name: &str, objective: Objective) {
         b.solution.iterations,
     );
     for o in [&a, &b] {
-        assert_eq!(o.status, "optimal", "{:?}", o.diagnosis);
+        assert_eq!(o.status, PlanStatus::Optimal, "{:?}", o.diagnosis);
         assert!(o.verified);
     }
     // The SQP stops these objectives at a relative predicted reduction of
@@ -164,8 +164,8 @@ fn infeasible_verdicts_unchanged() {
     for name in ["blocked-road", "narrow-curve", "tight-curve"] {
         let (a, b) = both(name, None);
         println!("{name}: before {}, now {}", a.status, b.status);
-        assert_eq!(a.status, "infeasible", "{name} before");
-        assert_eq!(b.status, "infeasible", "{name} now");
+        assert_eq!(a.status, PlanStatus::Infeasible, "{name} before");
+        assert_eq!(b.status, PlanStatus::Infeasible, "{name} now");
         assert!(!a.verified && !b.verified);
         let (ca, cb) = (&a.diagnosis[0].constraint, &b.diagnosis[0].constraint);
         assert_eq!(ca, cb, "{name}: the binding constraint changed");

@@ -3,7 +3,7 @@
 //! problems, and the far-point skipping of the evaluation, which must not change any plan.
 
 use tractrix::ocp::Problem;
-use tractrix::pipeline;
+use tractrix::pipeline::{self, PlanStatus};
 use tractrix::scenario::{builtin, random, Scenario};
 use tractrix::sqp::{initial_guess, tracking_guess, Settings};
 
@@ -61,7 +61,7 @@ fn tracking_start_plans_a_u_turn_shorter_in_radius_than_the_trailer() {
         limits_hold(&pb, &tracking_guess(&pb, f, on_road));
     }
     let o = pipeline::run(&pb, &Settings::default());
-    assert_eq!(o.status, "optimal", "{:?}", o.diagnosis);
+    assert_eq!(o.status, PlanStatus::Optimal, "{:?}", o.diagnosis);
     assert!(o.verified);
     // A balanced plan: the 24 m vehicle sweeps about as far to either side.
     assert!((o.metrics.max_left - o.metrics.max_right).abs() < 0.5);
@@ -72,7 +72,7 @@ fn penalty_weight_stops_growing_on_infeasible_problems() {
     for name in ["narrow-curve", "blocked-road", "tight-curve"] {
         let pb = builtin(name).unwrap().problem().unwrap();
         let o = pipeline::run(&pb, &Settings::default());
-        assert_eq!(o.status, "infeasible", "{name}");
+        assert_eq!(o.status, PlanStatus::Infeasible, "{name}");
         assert!(!o.elastic_resolve, "{name}: needed the capped re-solve");
         // Multipliers of violated rows equal the weight; without the steering rule it was
         // quadrupled every iteration up to 1e9.

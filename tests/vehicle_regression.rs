@@ -40,7 +40,11 @@ fn every_built_in_two_unit_result_is_unchanged() {
         p.objective = objective;
         let o = pipeline::run(&p, &Settings::default());
         let what = format!("{name} {}", objective.alias());
-        assert_eq!(o.status, c["status"].as_str().unwrap(), "{what}: status");
+        assert_eq!(
+            o.status.name(),
+            c["status"].as_str().unwrap(),
+            "{what}: status"
+        );
         assert_eq!(
             o.verified,
             c["verified"].as_bool().unwrap(),

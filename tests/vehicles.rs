@@ -3,7 +3,7 @@
 //! check rejects a plan whose unit has been moved.
 
 use tractrix::output::{path_csv, path_header, read_path_csv};
-use tractrix::pipeline;
+use tractrix::pipeline::{self, PlanStatus};
 use tractrix::scenario::{builtin, VehicleSpec};
 use tractrix::sqp::Settings;
 use tractrix::vehicle::{Vehicle, PRESETS};
@@ -37,7 +37,7 @@ fn every_preset_plans_the_uturn_and_passes_the_check() {
             o.solution.iterations,
             o.verified
         );
-        if o.status == "optimal" {
+        if o.status == PlanStatus::Optimal {
             assert!(o.verified, "{}: optimal but not verified", preset.name);
             let text = path_csv(&o.plan);
             assert!(text.starts_with(&path_header(v.units())));
@@ -46,7 +46,7 @@ fn every_preset_plans_the_uturn_and_passes_the_check() {
             assert!(rep.ok, "{}: {:?}", preset.name, rep.summary());
             assert_eq!(o.metrics.units.len(), v.units());
         } else {
-            assert_eq!(o.status, "infeasible", "{}", preset.name);
+            assert_eq!(o.status, PlanStatus::Infeasible, "{}", preset.name);
             let names: Vec<&str> = v.bodies().map(|b| v.unit_name(b)).collect();
             assert!(
                 o.diagnosis.iter().any(|d| names.contains(&d.body.as_str())),
@@ -64,7 +64,7 @@ fn the_check_rejects_a_shifted_unit() {
     let v: &Vehicle = &problem.vehicle;
     assert_eq!(v.units(), 4);
     let o = pipeline::run(&problem, &Settings::default());
-    assert_eq!(o.status, "optimal");
+    assert_eq!(o.status, PlanStatus::Optimal);
     for unit in 1..v.units() {
         let mut plan = o.plan.clone();
         let row = plan.samples.len() / 2;
@@ -94,7 +94,7 @@ fn an_infeasible_road_names_the_unit_of_a_chain() {
     sc.planner.ds = 0.25;
     let problem = sc.problem().unwrap();
     let o = pipeline::run(&problem, &Settings::default());
-    assert_eq!(o.status, "infeasible");
+    assert_eq!(o.status, PlanStatus::Infeasible);
     assert!(!o.verified);
     let v = &problem.vehicle;
     let names: Vec<&str> = v.bodies().map(|b| v.unit_name(b)).collect();

@@ -3,7 +3,7 @@
 //! planner uses and the checker verifies against exactly the widened edges.
 
 use geo::{Distance, Euclidean, Intersects, LineString, Polygon};
-use tractrix::pipeline;
+use tractrix::pipeline::{self, PlanStatus};
 use tractrix::plan::Plan;
 use tractrix::scenario::{Scenario, WidthSpec};
 use tractrix::sqp::Settings;
@@ -170,12 +170,16 @@ fn edges(sc: &Scenario, left: &[(f64, f64)], right: &[(f64, f64)]) -> [LineStrin
 fn corner_widening_plans_and_is_checked_against_the_widened_edges() {
     let narrow = Scenario::from_toml(&curve("1.8", "1.8"), "narrow").expect("parse");
     let out = pipeline::run(&narrow.problem().expect("problem"), &Settings::default());
-    assert_ne!(out.status, "optimal", "the unwidened curve is infeasible");
+    assert_ne!(
+        out.status,
+        PlanStatus::Optimal,
+        "the unwidened curve is infeasible"
+    );
 
     let wide = Scenario::from_toml(&curve(LEFT, RIGHT), "widened").expect("parse");
     let problem = wide.problem().expect("problem");
     let out = pipeline::run(&problem, &Settings::default());
-    assert_eq!(out.status, "optimal");
+    assert_eq!(out.status, PlanStatus::Optimal);
     assert!(out.verified);
 
     // Independent geometry: no body rectangle at a sample touches the widened edges, and

@@ -190,7 +190,7 @@ fn plan(
     let report = Report::new(&loaded.name, &problem, &outcome);
     Ok(Plan {
         name: loaded.name,
-        status: outcome.status.to_string(),
+        status: outcome.status.name().to_string(),
         verified: outcome.verified,
         report: serde_json::to_value(&report).map_err(value_error)?,
         csv: path_csv(&outcome.plan),

@@ -244,8 +244,6 @@ pub fn run(args: &CompareArgs) -> Result<i32> {
             d = dir.display()
         );
     }
-    let all_ok = runs
-        .iter()
-        .all(|r| r.outcome.status == "optimal" && r.outcome.verified);
+    let all_ok = runs.iter().all(|r| r.outcome.is_verified_optimum());
     Ok(if all_ok { 0 } else { EXIT_NOT_OPTIMAL })
 }

@@ -257,7 +257,7 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
             }
         }
     }
-    Ok(if outcome.status == "optimal" && outcome.verified {
+    Ok(if outcome.is_verified_optimum() {
         0
     } else {
         EXIT_NOT_OPTIMAL

@@ -22,6 +22,7 @@ use tractrix::evaluation::{
 };
 use tractrix::figures::{plan_figure, profiles_figure};
 use tractrix::ocp::{Objective, Problem};
+use tractrix::pipeline::PlanStatus;
 use tractrix::scenario::{builtin, Scenario, SegmentFile, VehicleSpec};
 use tractrix::sqp::Settings;
 
@@ -107,7 +108,7 @@ const VARIANT_OBJECTIVES: [Objective; 3] = [
 ];
 
 fn ok(run: &ObjectiveRun) -> bool {
-    run.outcome.status == "optimal" && run.outcome.verified
+    run.outcome.is_verified_optimum()
 }
 
 fn mark(holds: bool) -> &'static str {
@@ -432,7 +433,7 @@ fn results_md(d: &ReportData) -> String {
             pr(&|p| format!("{:.2}", p.cpu_time_s)),
             r.sqp_iterations,
             if r.verified {
-                r.status.clone()
+                r.status.to_string()
             } else {
                 format!("{} (NOT verified)", r.status)
             }
@@ -758,19 +759,19 @@ fn results_md(d: &ReportData) -> String {
         let failed = search.failed_roads();
         if !failed.is_empty() {
             let names: Vec<&str> = failed.iter().map(|f| f.0.as_str()).collect();
-            let mut statuses: Vec<&str> = failed
-                .iter()
-                .flat_map(|f| f.1.iter().map(String::as_str))
-                .collect();
-            statuses.sort();
-            statuses.dedup();
+            let mut statuses: Vec<PlanStatus> = Vec::new();
+            for &st in failed.iter().flat_map(|f| f.1.iter()) {
+                if !statuses.contains(&st) {
+                    statuses.push(st);
+                }
+            }
             let _ = write!(
                 s,
                 "  - Left out of the {preset} set: {} — no verified plan at any K (status {}).",
                 names.join(", "),
-                statuses.join(", ")
+                PlanStatus::list(&statuses)
             );
-            if statuses.contains(&"invalid_start") {
+            if statuses.contains(&PlanStatus::InvalidStart) {
                 s.push_str(
                     " `invalid_start` means the planner could not evaluate its first iterate, the tractor following \
                      the reference line.",

@@ -177,7 +177,7 @@ pub fn run_search(
 ) -> Result<KSearch> {
     let bar = BatchBar::new(input.roads.len() * ks.len(), quiet);
     let search = search_k(&input.roads, ks, &Settings::default(), jobs, &|event| {
-        bar.update(event, |p| p.status.clone())
+        bar.update(event, |p| p.status.to_string())
     })?;
     bar.finish();
     Ok(search)
@@ -245,7 +245,7 @@ pub fn run(args: &TuneKArgs) -> Result<i32> {
         for (road, st) in search.failed_roads() {
             println!(
                 "{road}: no verified plan at any K ({}), left out",
-                st.join(", ")
+                tractrix::pipeline::PlanStatus::list(&st)
             );
         }
         if failed > 0 {

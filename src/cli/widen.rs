@@ -60,7 +60,7 @@ pub fn run(args: &WidenArgs) -> Result<i32> {
         obj.insert("widening_area_left".into(), w.area_left.into());
         obj.insert("widening_area_right".into(), w.area_right.into());
         obj.insert("widened_feasible".into(), w.feasible().into());
-        obj.insert("original_status".into(), w.original.status.into());
+        obj.insert("original_status".into(), w.original.status.name().into());
         obj.insert("diagnosis_widening_area_left".into(), dl.into());
         obj.insert("diagnosis_widening_area_right".into(), dr.into());
         obj.insert(

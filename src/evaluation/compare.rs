@@ -112,7 +112,7 @@ pub struct TableRow {
     /// `J_e + J_kappa` at the plan.
     pub cost: f64,
     /// Pipeline status (`optimal` only when verified).
-    pub status: String,
+    pub status: crate::pipeline::PlanStatus,
     /// True when the independent check passed.
     pub verified: bool,
 }
@@ -135,7 +135,7 @@ impl TableRow {
             solve_time_s: run.outcome.solution.solve_time_s,
             sqp_iterations: run.outcome.solution.iterations,
             cost: run.outcome.solution.cost,
-            status: run.outcome.status.into(),
+            status: run.outcome.status,
             verified: run.outcome.verified,
         }
     }

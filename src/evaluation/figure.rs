@@ -45,7 +45,7 @@ fn label(run: &ObjectiveRun) -> String {
         m.max_left,
         m.max_right,
         m.area_left_minus_right,
-        if run.outcome.status == "optimal" {
+        if run.outcome.status == crate::pipeline::PlanStatus::Optimal {
             String::new()
         } else {
             format!(" [{}]", run.outcome.status)
@@ -247,7 +247,7 @@ pub fn k_search_chart(title: &str, search: &KSearch, paper_k: Option<f64>) -> Ch
                 "No verified plan at any K (left out): {}",
                 failed
                     .iter()
-                    .map(|(r, st)| format!("{r} ({})", st.join(", ")))
+                    .map(|(r, st)| format!("{r} ({})", crate::pipeline::PlanStatus::list(st)))
                     .collect::<Vec<_>>()
                     .join("; ")
             ));

@@ -132,7 +132,7 @@ pub struct KPoint {
     /// K.
     pub k: f64,
     /// Pipeline status.
-    pub status: String,
+    pub status: crate::pipeline::PlanStatus,
     /// True when the plan passed the independent check.
     pub verified: bool,
     /// `a_L - a_R`, m^2 (`(s, e)` plane).
@@ -153,7 +153,7 @@ pub struct KPoint {
 impl KPoint {
     /// True when the plan is a verified optimum.
     pub fn ok(&self) -> bool {
-        self.status == "optimal" && self.verified
+        self.status == crate::pipeline::PlanStatus::Optimal && self.verified
     }
 
     /// The paper's criterion `|a_L - a_R|`.
@@ -259,7 +259,7 @@ pub fn search_k(
         let pt = KPoint {
             road: *r,
             k: *k,
-            status: o.status.to_string(),
+            status: o.status,
             verified: o.verified,
             area_left_minus_right: o.metrics.area_left_minus_right,
             ground_left_minus_right: o.metrics.area_left_ground - o.metrics.area_right_ground,
@@ -305,16 +305,18 @@ impl KSearch {
     }
 
     /// Roads without any verified plan, with the statuses they ended in.
-    pub fn failed_roads(&self) -> Vec<(String, Vec<String>)> {
+    pub fn failed_roads(&self) -> Vec<(String, Vec<crate::pipeline::PlanStatus>)> {
         let usable = self.usable_roads();
         (0..self.roads.len())
             .filter(|r| !usable.contains(r))
             .map(|r| {
-                let mut st: Vec<String> = (0..self.ks.len())
-                    .map(|j| self.point(r, j).status.clone())
-                    .collect();
-                st.sort();
-                st.dedup();
+                let mut st: Vec<crate::pipeline::PlanStatus> = Vec::new();
+                for j in 0..self.ks.len() {
+                    let status = self.point(r, j).status;
+                    if !st.contains(&status) {
+                        st.push(status);
+                    }
+                }
                 (self.roads[r].clone(), st)
             })
             .collect()
@@ -459,7 +461,7 @@ impl KSearch {
                 let _ = writeln!(
                     s,
                     "Left out: **{road}**, no verified plan at any K (status {}).\n",
-                    statuses.join(", ")
+                    crate::pipeline::PlanStatus::list(&statuses)
                 );
             }
             let _ = writeln!(

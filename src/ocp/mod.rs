@@ -2,14 +2,16 @@
 //! obstacles, objective, discretisation and initial condition, plus the lateral corridor that
 //! the road edges and obstacles leave for the bodies.
 
+mod builder;
 mod corridor;
 mod evaluate;
 
+pub(crate) use builder::on_road;
+pub use builder::{ProblemBuilder, MAX_HEADING_ERROR, MAX_JOINT_ANGLE, MAX_SAMPLES};
 pub use corridor::{Bounds, Corridor, ObstacleInfo, Side};
 pub use evaluate::{Evaluation, Evaluator, PointRecord, SideRange};
 
 use crate::body::{outline_points, BodyPoint};
-use crate::error::{Error, Result};
 use crate::model::{Model, State};
 use crate::road::Road;
 use crate::vehicle::Vehicle;
@@ -140,39 +142,6 @@ impl Problem {
     /// Constraint and objective points on both bodies.
     pub fn body_points(&self) -> Vec<BodyPoint> {
         outline_points(&self.vehicle, self.point_spacing())
-    }
-
-    /// Checks the problem's numbers (the scenario layer names the fields more precisely).
-    pub fn validate(&self) -> Result<()> {
-        self.vehicle.validate()?;
-        if !(self.ds.is_finite() && self.ds > 0.0) {
-            return Err(Error::invalid(
-                "planner.ds",
-                format!("must be > 0, got {}", self.ds),
-            ));
-        }
-        if self.n == 0 {
-            return Err(Error::invalid(
-                "planner.horizon",
-                "the horizon holds no sampling interval",
-            ));
-        }
-        if !(0.0..=1.0).contains(&self.k) {
-            return Err(Error::invalid(
-                "planner.k",
-                format!("must lie in [0, 1], got {}", self.k),
-            ));
-        }
-        if self.kappa0.abs() > self.vehicle.max_curvature {
-            return Err(Error::invalid(
-                "planner.initial.kappa",
-                format!(
-                    "|{}| exceeds the vehicle's max_curvature {}",
-                    self.kappa0, self.vehicle.max_curvature
-                ),
-            ));
-        }
-        Ok(())
     }
 }
 

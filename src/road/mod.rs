@@ -8,10 +8,12 @@
 
 pub mod fit;
 pub mod polyline;
+mod road_frame;
 mod segment;
 pub mod source;
 mod widths;
 
+pub use road_frame::{RoadFrame, RoadState};
 pub use segment::Segment;
 pub use widths::Widths;
 

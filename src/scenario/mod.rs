@@ -23,14 +23,13 @@ pub use widths::{road_widths, WidthSpec};
 
 use crate::error::{Error, Result};
 use crate::ocp::{Objective, Obstacle, Problem, Side, DEFAULT_MARGIN};
-use crate::road::{Road, SegmentSpec, Widths};
+use crate::road::{Road, SegmentSpec};
 use crate::sqp::Settings;
 use crate::vehicle::Vehicle;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// Largest number of samples a plan may have (memory and time stay bounded).
-pub const MAX_SAMPLES: usize = 200_000;
+pub use crate::ocp::MAX_SAMPLES;
 
 /// A scenario as written in TOML.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -378,205 +377,57 @@ impl Scenario {
                 ),
             )
         })?;
-        if !pl.k.is_finite() || !(0.0..=1.0).contains(&pl.k) {
-            return Err(Error::invalid(
-                "planner.k",
-                format!("must lie in [0, 1], got {}", pl.k),
-            ));
-        }
-        if !pl.ds.is_finite() || pl.ds <= 0.0 {
-            return Err(Error::invalid(
-                "planner.ds",
-                format!("must be a positive finite distance, got {}", pl.ds),
-            ));
-        }
-        let length = road.length();
-        if pl.ds > length {
-            return Err(Error::invalid(
-                "planner.ds",
-                format!("{} m is longer than the road ({length:.3} m)", pl.ds),
-            ));
-        }
-        let shortest = shortest_body(&vehicle);
-        if pl.ds > 0.25 * shortest {
-            // A step of a metre or more on a vehicle of ordinary bodies is likely centimetres.
-            let hint = if pl.ds >= 1.0 {
-                format!(
-                    "; distances are in metres: was it given in centimetres ({} cm = {} m)?",
-                    pl.ds,
-                    pl.ds / 100.0
-                )
-            } else {
-                String::new()
-            };
-            return Err(Error::invalid(
-                "planner.ds",
-                format!(
-                    "{} m is coarser than a quarter of the shortest body ({shortest:.2} m): the vehicle moves too far between samples to be planned and checked{hint}",
-                    pl.ds,
-                ),
-            ));
-        }
         self.max_time()?;
-        let horizon = match pl.horizon {
-            None => length,
-            Some(h) => {
-                if !h.is_finite() || h <= 0.0 {
-                    return Err(Error::invalid(
-                        "planner.horizon",
-                        format!("must be a positive finite distance, got {h}"),
-                    ));
-                }
-                if h > length + 1e-9 {
-                    return Err(Error::invalid(
-                        "planner.horizon",
-                        format!("{h} m is longer than the road ({length:.3} m)"),
-                    ));
-                }
-                h
-            }
-        };
-        let n_f = (horizon / pl.ds + 1e-9).floor();
-        if n_f > MAX_SAMPLES as f64 {
-            return Err(Error::invalid(
-                "planner.ds",
-                format!(
-                    "{} m over {horizon:.1} m gives {n_f:.0} samples; at most {MAX_SAMPLES} are allowed",
-                    pl.ds
-                ),
-            ));
-        }
-        let n = n_f as usize;
-        if n < 2 {
-            return Err(Error::invalid(
-                "planner.horizon",
-                format!(
-                    "horizon {horizon} m with ds {} m holds fewer than 2 intervals",
-                    pl.ds
-                ),
-            ));
-        }
         let init = pl.initial;
-        for (name, x) in [
-            ("e_y", init.e_y),
-            ("e_psi", init.e_psi),
-            ("beta", init.beta),
-            ("kappa", init.kappa),
-        ] {
-            finite(&format!("planner.initial.{name}"), x)?;
+        // A rigid vehicle's state has no joint angle; a non-zero one is an error the builder
+        // names.
+        let initial = if vehicle.units() > 1 || init.beta != 0.0 {
+            vec![init.e_y, init.e_psi, init.beta]
+        } else {
+            vec![init.e_y, init.e_psi]
+        };
+        let mut builder = Problem::builder(road, vehicle)
+            .objective(objective)
+            .k(pl.k)
+            .ds(pl.ds)
+            .initial_state(&initial)
+            .initial_kappa(init.kappa)
+            .margin(pl.margin.unwrap_or(DEFAULT_MARGIN))
+            // Map routes may narrow where a lane ends; their widths are the file's, and such
+            // a route ends infeasible with a diagnosis.
+            .require_fit(user_widths);
+        if let Some(h) = pl.horizon {
+            builder = builder.horizon(h);
         }
-        if init.e_psi.abs() >= 1.2 {
-            return Err(Error::invalid(
-                "planner.initial.e_psi",
-                format!(
-                    "{} rad: the road-aligned model needs |e_psi| well below pi/2",
-                    init.e_psi
-                ),
-            ));
-        }
-        if init.beta.abs() >= 1.4 {
-            return Err(Error::invalid(
-                "planner.initial.beta",
-                format!(
-                    "{} rad: the joint angle must stay below 80 degrees",
-                    init.beta
-                ),
-            ));
-        }
-        if vehicle.units() == 1 && init.beta != 0.0 {
-            return Err(Error::invalid(
-                "planner.initial.beta",
-                format!("{} rad: a rigid vehicle has no joint angle", init.beta),
-            ));
-        }
-        if init.e_y >= road.left_width(0.0) || init.e_y <= -road.right_width(0.0) {
-            return Err(Error::invalid(
-                "planner.initial.e_y",
-                format!("{} m puts the tractor off the road", init.e_y),
-            ));
-        }
-        if init.kappa.abs() > vehicle.max_curvature {
-            return Err(Error::invalid(
-                "planner.initial.kappa",
-                format!(
-                    "|{}| exceeds vehicle.max_curvature {}",
-                    init.kappa, vehicle.max_curvature
-                ),
-            ));
-        }
-        let margin = pl.margin.unwrap_or(DEFAULT_MARGIN);
-        if !margin.is_finite() || !(0.0..=1.0).contains(&margin) {
-            return Err(Error::invalid(
-                "planner.margin",
-                format!("must lie in [0, 1] m, got {margin}"),
-            ));
-        }
-        // A road narrower than the vehicle (plus the margin on both sides) has no plan at
-        // all; say so before planning. (Map routes may narrow where a lane ends; their
-        // widths are the file's, and such a route ends infeasible with a diagnosis.)
-        if user_widths {
-            narrowest_fits(&road.widths, vehicle.width, margin)?;
-        }
-        let mut obstacles = Vec::with_capacity(self.obstacles.len() + source_obstacles.len());
         for (j, ob) in self.obstacles.iter().enumerate() {
-            obstacles.push(validate_obstacle(&format!("obstacles[{j}]"), ob, &road)?);
+            let name = format!("obstacles[{j}]");
+            let obstacle = obstacle_of(&name, ob)?;
+            builder = builder.named_obstacle(name, obstacle);
         }
         for (name, ob) in &source_obstacles {
-            obstacles.push(validate_obstacle(name, ob, &road)?);
+            builder = builder.named_obstacle(name.clone(), obstacle_of(name, ob)?);
         }
-        let z0 =
-            crate::model::state(&[init.e_y, init.e_psi, init.beta][..vehicle.state_dim().min(3)]);
-        Ok(Problem {
-            road,
-            vehicle,
-            obstacles,
-            objective,
-            k: pl.k,
-            ds: pl.ds,
-            s0: 0.0,
-            n,
-            z0,
-            kappa0: init.kappa,
-            margin,
-        })
+        builder.build()
     }
 }
 
-/// Length of the shortest body of the vehicle, m.
-fn shortest_body(v: &Vehicle) -> f64 {
-    v.bodies()
-        .map(|b| {
-            let (rear, front) = v.body_extent(b);
-            front - rear
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
-/// Errors when the road is anywhere narrower than the vehicle plus the margin on both sides.
-/// The total width is piecewise linear, so its minimum is at a station.
-fn narrowest_fits(widths: &Widths, vehicle_width: f64, margin: f64) -> Result<()> {
-    let need = vehicle_width + 2.0 * margin;
-    let narrow = |lw: f64, rw: f64, at: String| {
-        Error::invalid(
-            "road.left_width + road.right_width",
-            format!(
-                "{at}{lw} + {rw} = {} m is narrower than vehicle.width {vehicle_width} m plus twice the margin {margin} m",
-                lw + rw
-            ),
-        )
+/// The obstacle of a TOML table (its polygon is checked with the problem).
+fn obstacle_of(name: &str, ob: &ObstacleSpec) -> Result<Obstacle> {
+    let pass = match ob.pass.as_deref() {
+        None => None,
+        Some("left") => Some(Side::Left),
+        Some("right") => Some(Side::Right),
+        Some(other) => {
+            return Err(Error::invalid(
+                format!("{name}.pass"),
+                format!("must be \"left\" or \"right\", got \"{other}\""),
+            ))
+        }
     };
-    match widths {
-        Widths::Constant { left, right } if left + right < need => {
-            Err(narrow(*left, *right, String::new()))
-        }
-        Widths::Constant { .. } => Ok(()),
-        Widths::Table { s, left, right } => {
-            match (0..s.len()).find(|&j| left[j] + right[j] < need) {
-                Some(j) => Err(narrow(left[j], right[j], format!("at s = {} m, ", s[j]))),
-                None => Ok(()),
-            }
-        }
-    }
+    Ok(Obstacle {
+        polygon: ob.polygon.clone(),
+        pass,
+    })
 }
 
 /// `key = [a, b, ...]` longer than a line: one top-level element per line.
@@ -618,116 +469,6 @@ pub(crate) fn finite(field: &str, x: f64) -> Result<()> {
     } else {
         Err(Error::invalid(field, format!("must be finite, got {x}")))
     }
-}
-
-fn validate_obstacle(name: &str, ob: &ObstacleSpec, road: &Road) -> Result<Obstacle> {
-    let field = format!("{name}.polygon");
-    if ob.polygon.len() < 3 {
-        return Err(Error::invalid(
-            field,
-            format!("needs at least 3 vertices, got {}", ob.polygon.len()),
-        ));
-    }
-    for (k, p) in ob.polygon.iter().enumerate() {
-        if !p[0].is_finite() || !p[1].is_finite() {
-            return Err(Error::invalid(
-                format!("{name}.polygon[{k}]"),
-                format!("vertex must be finite, got [{}, {}]", p[0], p[1]),
-            ));
-        }
-    }
-    let poly = geo::Polygon::new(
-        geo::LineString::from(ob.polygon.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
-        vec![],
-    );
-    // Degenerate means no extent at all (collinear or repeated vertices): the convex hull
-    // has no area. The polygon's own area is no test, a symmetric bow-tie has none either.
-    use geo::{Area, ConvexHull};
-    if poly.convex_hull().unsigned_area() < 1e-6 {
-        return Err(Error::invalid(
-            field,
-            "is degenerate (zero area: collinear or repeated vertices)",
-        ));
-    }
-    use geo::Validation;
-    if let Err(why) = poly.check_validation() {
-        return Err(Error::invalid(
-            field,
-            format!("is not a simple polygon (self-intersecting or repeated points): {why}"),
-        ));
-    }
-    if poly.unsigned_area() < 1e-6 {
-        return Err(Error::invalid(field, "has zero area"));
-    }
-    if !on_road(&ob.polygon, road) {
-        return Err(Error::invalid(
-            field,
-            "lies entirely outside the road (no part of it between the road edges)",
-        ));
-    }
-    let pass = match ob.pass.as_deref() {
-        None => None,
-        Some("left") => Some(Side::Left),
-        Some("right") => Some(Side::Right),
-        Some(other) => {
-            return Err(Error::invalid(
-                format!("{name}.pass"),
-                format!("must be \"left\" or \"right\", got \"{other}\""),
-            ))
-        }
-    };
-    Ok(Obstacle {
-        polygon: ob.polygon.clone(),
-        pass,
-    })
-}
-
-/// Whether some part of the polygon lies on the road, between its edges: a vertex, a point
-/// of an edge (an obstacle wider than the road has no vertex on it), or a point of the
-/// reference line inside the polygon. An obstacle that is not constrains nothing.
-pub(crate) fn on_road(polygon: &[[f64; 2]], road: &Road) -> bool {
-    let on_road_point = |p: [f64; 2]| {
-        road.line
-            .project_global(p)
-            .is_some_and(|pr| pr.e <= road.left_width(pr.s) && pr.e >= -road.right_width(pr.s))
-    };
-    if polygon.iter().any(|p| on_road_point(*p)) {
-        return true;
-    }
-    let n = polygon.len();
-    for k in 0..n {
-        let (a, b) = (polygon[k], polygon[(k + 1) % n]);
-        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-        if !len.is_finite() {
-            continue;
-        }
-        // Bounded work per edge: each point costs a global projection.
-        let m = ((len / 0.5).ceil() as usize).clamp(1, 64);
-        for t in 1..m {
-            let u = t as f64 / m as f64;
-            if on_road_point([a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])]) {
-                return true;
-            }
-        }
-    }
-    // Only reference-line points inside the polygon's bounding box need the exact test.
-    use geo::{BoundingRect, Contains};
-    let poly = geo::Polygon::new(
-        geo::LineString::from(polygon.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
-        vec![],
-    );
-    let Some(bb) = poly.bounding_rect() else {
-        return false;
-    };
-    let m = ((road.length() / 0.5).ceil() as usize).clamp(1, 1_000_000);
-    (0..=m).any(|j| {
-        let f = road.frame(road.length() * j as f64 / m as f64);
-        f.x >= bb.min().x
-            && f.x <= bb.max().x
-            && f.y >= bb.min().y
-            && f.y <= bb.max().y
-            && poly.contains(&geo::Point::new(f.x, f.y))
-    })
 }
 
 /// The TOML error with its line and column, and the offending line quoted.

@@ -22,6 +22,7 @@ struct CorridorRow {
 }
 
 /// Buffers reused across SQP iterations.
+#[derive(Default)]
 pub(crate) struct QpWorkspace {
     qp: StageQp,
     sol: StageSolution,
@@ -52,17 +53,16 @@ const KAPPA_REGULARISATION: f64 = 1e-10;
 
 impl QpWorkspace {
     pub(crate) fn new() -> QpWorkspace {
-        QpWorkspace {
-            qp: StageQp::default(),
-            sol: StageSolution::default(),
-            corridor: Vec::new(),
-            included: Vec::new(),
-            want: Vec::new(),
-            side_values: Vec::new(),
-            last_iterations: 0,
-            qp_time: 0.0,
-            assemble_time: 0.0,
-        }
+        QpWorkspace::default()
+    }
+
+    /// Ready for a new solve (of any problem): the buffers kept, the counters and the row
+    /// bookkeeping of the last solve cleared.
+    pub(crate) fn restart(&mut self) {
+        self.included.clear();
+        self.last_iterations = 0;
+        self.qp_time = 0.0;
+        self.assemble_time = 0.0;
     }
 
     /// True when `trial` violates a corridor bound whose row was not in the last QP: the

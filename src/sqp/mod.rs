@@ -85,37 +85,14 @@ pub fn solve_observed(
     backend: &mut dyn QpBackend,
     observer: Observer<'_>,
 ) -> Solution {
-    let t0 = Instant::now();
-    if problem.objective.is_epigraph() && settings.warm_start_epigraph {
-        // The L-infinity SQP converges only linearly; starting it from the balanced
-        // least-squares optimum (j3, K = 1/2), which the quadratic SQP reaches in a few
-        // iterations, saves most of its iterations.
-        let mut ls = problem.clone();
-        ls.objective = crate::ocp::Objective::WeightedCentering;
-        ls.k = 0.5;
-        let first = run(&ls, settings, backend, initial_guess(&ls), t0, observer);
-        if first.status == Status::Optimal {
-            let mut sol = run(
-                problem,
-                settings,
-                backend,
-                first.kappas.clone(),
-                t0,
-                observer,
-            );
-            sol.absorb(&first);
-            return sol;
-        }
-        if first.status == Status::TimeLimit {
-            return first;
-        }
-    }
-    run(
+    let mut work = Workspace::default();
+    solve_in(
         problem,
         settings,
         backend,
-        initial_guess(problem),
-        t0,
+        &mut work,
+        Start::Cold,
+        Instant::now(),
         observer,
     )
 }
@@ -130,23 +107,117 @@ pub fn solve_from(
     kappas: Vec<f64>,
     t0: Instant,
 ) -> Solution {
-    run(problem, settings, backend, kappas, t0, &mut |_| {})
+    let mut work = Workspace::default();
+    solve_in(
+        problem,
+        settings,
+        backend,
+        &mut work,
+        Start::From(kappas),
+        t0,
+        &mut |_| {},
+    )
+}
+
+/// Where a solve starts.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Start {
+    /// From [`initial_guess`]; the L-infinity objectives first solve the balanced
+    /// least-squares problem (j3, K = 1/2) when `Settings::warm_start_epigraph` is set.
+    Cold,
+    /// From this curvature sequence (`kappa_0 .. kappa_{N-1}`, within the curvature and rate
+    /// limits, `kappa_0` the problem's fixed first input): a previous plan, shifted.
+    From(Vec<f64>),
+}
+
+/// The SQP's buffers between solves: a planner that solves again and again (receding
+/// horizon) keeps one, so a solve of a problem no larger than the last allocates only its
+/// result.
+#[derive(Default)]
+pub struct Workspace {
+    trial: Evaluation,
+    soc: Evaluation,
+    qp: QpWorkspace,
+}
+
+impl Workspace {
+    /// Empty buffers (sized on first use).
+    pub fn new() -> Workspace {
+        Workspace::default()
+    }
+}
+
+/// Solves `problem` from `start` in the buffers of `work`, the clock started at `t0`,
+/// reporting every iteration to `observer`.
+pub fn solve_in(
+    problem: &Problem,
+    settings: &Settings,
+    backend: &mut dyn QpBackend,
+    work: &mut Workspace,
+    start: Start,
+    t0: Instant,
+    observer: Observer<'_>,
+) -> Solution {
+    let kappas = match start {
+        Start::From(kappas) => kappas,
+        Start::Cold if problem.objective.is_epigraph() && settings.warm_start_epigraph => {
+            return solve_epigraph(problem, settings, backend, work, t0, observer)
+        }
+        Start::Cold => initial_guess(problem),
+    };
+    run(problem, settings, backend, work, kappas, t0, observer)
+}
+
+/// The L-infinity SQP converges only linearly; starting it from the balanced least-squares
+/// optimum (j3, K = 1/2), which the quadratic SQP reaches in a few iterations, saves most of
+/// its iterations.
+fn solve_epigraph(
+    problem: &Problem,
+    settings: &Settings,
+    backend: &mut dyn QpBackend,
+    work: &mut Workspace,
+    t0: Instant,
+    observer: Observer<'_>,
+) -> Solution {
+    let mut ls = problem.clone();
+    ls.objective = crate::ocp::Objective::WeightedCentering;
+    ls.k = 0.5;
+    let first = run(
+        &ls,
+        settings,
+        backend,
+        work,
+        initial_guess(&ls),
+        t0,
+        observer,
+    );
+    let kappas = match first.status {
+        Status::Optimal => first.kappas.clone(),
+        Status::TimeLimit => return first,
+        _ => initial_guess(problem),
+    };
+    let mut sol = run(problem, settings, backend, work, kappas, t0, observer);
+    if first.status == Status::Optimal {
+        sol.absorb(&first);
+    }
+    sol
 }
 
 fn run(
     problem: &Problem,
     settings: &Settings,
     backend: &mut dyn QpBackend,
+    work: &mut Workspace,
     kappas: Vec<f64>,
     t0: Instant,
     observer: Observer<'_>,
 ) -> Solution {
-    let mut sqp = Sqp::new(problem, settings, kappas, t0);
+    let mut sqp = Sqp::new(problem, settings, work, kappas, t0);
     let status = match sqp.start() {
         Err(status) => status,
         Ok(()) => sqp.iterate_all(backend, observer),
     };
-    sqp.finish(status)
+    sqp.finish(status, work)
 }
 
 /// Iterations without a [`STALL_PROGRESS`] reduction of the violation (the exact one of the
@@ -207,21 +278,29 @@ enum Next {
 }
 
 impl<'a> Sqp<'a> {
-    fn new(problem: &'a Problem, settings: &'a Settings, kappas: Vec<f64>, t0: Instant) -> Self {
+    fn new(
+        problem: &'a Problem,
+        settings: &'a Settings,
+        work: &mut Workspace,
+        kappas: Vec<f64>,
+        t0: Instant,
+    ) -> Self {
         let mut evaluator = Evaluator::new(problem);
         if settings.skip_far_points {
             evaluator = evaluator.skipping_far_points(settings.activation_distance);
         }
         let deadline = settings.deadline(t0);
+        let mut ws = std::mem::take(&mut work.qp);
+        ws.restart();
         Sqp {
             problem,
             settings,
             evaluator,
             ev: Evaluation::default(),
-            trial: Evaluation::default(),
-            soc: Evaluation::default(),
+            trial: std::mem::take(&mut work.trial),
+            soc: std::mem::take(&mut work.soc),
             kappas,
-            ws: QpWorkspace::new(),
+            ws,
             // The exact-penalty weight must exceed the multipliers of the corridor rows, but
             // no more than needed: a huge weight lets round-off-sized violations of a trial
             // step swamp its gain in the objective (the Maratos effect) and the trust region
@@ -591,13 +670,21 @@ impl<'a> Sqp<'a> {
     /// The solution for `status`. A run stopped by its deadline or its iteration limit
     /// returns the best iterate without corridor violation when the last one violates the
     /// corridor (re-evaluated: it is not kept in full).
-    fn finish(mut self, status: Status) -> Solution {
+    fn finish(mut self, status: Status, work: &mut Workspace) -> Solution {
         let early = matches!(status, Status::TimeLimit | Status::MaxIterations);
         if early && self.ev.violation_max > self.settings.tol_violation {
             if let Some((_, kappas)) = self.best_feasible.take() {
                 self.evaluator.evaluate(&kappas, false, &mut self.ev);
             }
         }
+        let timing = Timing {
+            evaluate_s: self.eval_time,
+            qp_s: self.ws.qp_time,
+            assemble_s: self.ws.assemble_time,
+        };
+        work.trial = self.trial;
+        work.soc = self.soc;
+        work.qp = self.ws;
         let mut sol = Solution::finish(
             self.ev,
             status,
@@ -607,11 +694,7 @@ impl<'a> Sqp<'a> {
             self.t0,
         );
         sol.penalty = self.mu;
-        sol.timing = Timing {
-            evaluate_s: self.eval_time,
-            qp_s: self.ws.qp_time,
-            assemble_s: self.ws.assemble_time,
-        };
+        sol.timing = timing;
         sol
     }
 }

@@ -8,7 +8,7 @@ mod presets;
 
 pub use presets::{Preset, PRESETS};
 
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 
 /// Most units a vehicle may have (the state dimension is `units + 1`).
 pub const MAX_UNITS: usize = 4;
@@ -333,18 +333,6 @@ pub const COUPLING_REACH: f64 = 1.5;
 /// are about 53 m in all), and it keeps every derived distance of the plan and the
 /// regulation check of a sane size.
 pub const MAX_DIMENSION: f64 = 50.0;
-
-/// A number for messages: at most three decimals, or short scientific form when it is huge,
-/// tiny or not finite.
-fn short(x: f64) -> String {
-    if x.is_finite() && (x == 0.0 || (1e-3..1e6).contains(&x.abs())) {
-        format!("{}", (x * 1000.0).round() / 1000.0)
-    } else if x.is_finite() {
-        format!("{x:.3e}")
-    } else {
-        format!("{x}")
-    }
-}
 
 fn require_positive(field: &str, v: f64) -> Result<()> {
     if !v.is_finite() || v <= 0.0 {

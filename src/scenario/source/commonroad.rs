@@ -19,10 +19,11 @@
 use super::xodr::resolve;
 use super::{RoadSource, RoadSpec, SourceRoad};
 use crate::error::{Error, Result};
+use crate::ocp::on_road;
 use crate::road::fit::FitOptions;
 use crate::road::source::commonroad::{road_from_lanelets, LaneletEdges, LaneletRoad};
 use crate::road::Road;
-use crate::scenario::{on_road, ObstacleSpec, Scenario};
+use crate::scenario::{ObstacleSpec, Scenario};
 use std::path::{Path, PathBuf};
 use tractrix_commonroad::{build_route, parse_file, CommonRoad, Route};
 
