@@ -1,6 +1,7 @@
 //! SVG figures of a plan: the top-down map (`plan.svg`) and the state profiles
 //! (`profiles.svg`).
 
+use crate::drive::Drive;
 use crate::metrics::ProfileColumn;
 use crate::ocp::Problem;
 use crate::pipeline::Outcome;
@@ -180,6 +181,8 @@ fn envelope_opacity(k: usize, units: usize) -> f64 {
 pub struct PlanFigureOptions {
     /// Arc lengths at which to draw the road width as a dimension line.
     pub dimensions: Vec<f64>,
+    /// Subtitle lines instead of [`plan_subtitles`] (when not empty).
+    pub subtitles: Vec<String>,
 }
 
 /// The subtitle lines of a plan figure: what was planned and what came out (results only,
@@ -230,7 +233,12 @@ pub fn plan_figure_with(
     let st = RoadStyles::default();
     let v = &problem.vehicle;
     map.set_title(title);
-    for line in plan_subtitles(problem, o) {
+    let subtitles = if options.subtitles.is_empty() {
+        plan_subtitles(problem, o).to_vec()
+    } else {
+        options.subtitles.clone()
+    };
+    for line in subtitles {
         map.add_subtitle(&line);
     }
     let s_a = (problem.s0 - v.overall_length() - 2.0).min(0.0);
@@ -673,5 +681,56 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
             &format!("rate limit {} /m", v.max_curvature_rate),
             limit,
         );
+    chart
+}
+
+/// `cycles.svg` of `tractrix drive`: each cycle's planning time and SQP iterations against
+/// its station, the deadline when there is one, and the cycles whose plan was not used
+/// shaded.
+pub fn cycles_figure(title: &str, drive: &Drive, step: f64, max_time: Option<f64>) -> Chart {
+    let s: Vec<f64> = drive.cycles.iter().map(|c| c.s).collect();
+    let ms: Vec<f64> = drive.cycles.iter().map(|c| 1e3 * c.solve_time_s).collect();
+    let it: Vec<f64> = drive
+        .cycles
+        .iter()
+        .map(|c| c.sqp_iterations as f64)
+        .collect();
+    let mut chart = Chart::new();
+    chart
+        .set_title(title)
+        .add_subtitle(&format!(
+            "{} cycles: planning time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} deadline misses",
+            drive.cycles.len(),
+            1e3 * drive.cycle_time_median(),
+            1e3 * drive.cycle_time_p99(),
+            1e3 * drive.cycle_time_max(),
+            drive.deadline_misses()
+        ))
+        .set_x_label("cycle station s along the reference line [m]");
+    let mut labelled = false;
+    for c in drive.cycles.iter().filter(|c| !c.used) {
+        let label = if labelled { "" } else { "plan not used" };
+        labelled = true;
+        chart.add_x_band(c.s, c.s + step, label, Style::area(VIOLATION, 0.18));
+    }
+    let panel = chart.add_panel("planning time per cycle [ms]").add_series(
+        "obstacles + replan (incl. its check)",
+        &s,
+        &ms,
+        Style::line(palette::BLUE, 1.6),
+    );
+    if let Some(t) = max_time {
+        panel.add_ref_line(
+            1e3 * t,
+            &format!("deadline {} ms", 1e3 * t),
+            Style::line(palette::VERMILLION, 1.3).dashed(),
+        );
+    }
+    chart.add_panel("SQP iterations").add_series(
+        "iterations",
+        &s,
+        &it,
+        Style::line(palette::REDDISH_PURPLE, 1.6),
+    );
     chart
 }

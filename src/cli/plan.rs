@@ -163,6 +163,7 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
     let title = format!("{name}: planned swept path{mark}");
     let figure = PlanFigureOptions {
         dimensions: dimension_stations(&args.dimensions, problem.road.length())?,
+        ..Default::default()
     };
     write(
         &dir.join("plan.svg"),

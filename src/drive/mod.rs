@@ -1,10 +1,471 @@
-//! The closed loop of DESIGN "Receding horizon: `tractrix drive`": the truth model, its
-//! parameter mismatch and the measurement noise.
+//! The closed loop of DESIGN "Receding horizon: `tractrix drive`".
+//!
+//! The road's sampling grid `s_i = s_0 + i ds` of the problem is the loop's clock. A cycle
+//! starts when the truth vehicle's unit-1 axle reaches a cycle station `s_c` (every `step`
+//! metres of reference arc length):
+//!
+//! 1. **measure**: the truth's pose (unit 1's axle position and every heading) with seeded
+//!    Gaussian noise ([`PoseNoise`]), turned into the road-aligned state by
+//!    [`RoadFrame::state_from_pose`]; the state at the measured pose's own foot point is
+//!    the planner's state at `s_c` (their distance is of the order of the noise);
+//! 2. **reveal**: the obstacles known at `s_c` (all, or those with some part within
+//!    `reveal` m ahead of `s_c` and not yet behind the vehicle's reach);
+//! 3. **plan**: [`Planner::replan`] over the window from `s_c` with the input already being
+//!    applied on `[s_c, s_c + ds]` fixed (it was decided by the previous cycle), warm-started
+//!    from the previous plan; the plan is **used** when the independent check verified it and
+//!    its status is `optimal`, `time_limit` or `max_iterations` (a usable iterate, the
+//!    normal end of an RTI cycle); otherwise the previous used plan is kept;
+//! 4. **drive**: the truth drives the next `step` metres (the rest of the road on the last
+//!    cycle) with the used plan's inputs, each held on its interval of reference arc length.
+//!
+//! A cycle is a **deadline miss** when its plan is not used, or when a deadline
+//! (`max_time`) is set and the cycle's planning time exceeds it. The planning time is the
+//! wall time of handing the planner the known obstacles and of `replan` (including its
+//! independent check), not the simulation.
 
 pub mod mismatch;
 pub mod noise;
+pub mod report;
 pub mod truth;
 
 pub use mismatch::{Mismatch, Parameter};
 pub use noise::PoseNoise;
+pub use report::{cycles_csv, DriveReport, CYCLES_HEADER};
 pub use truth::{Truth, TruthState};
+
+use crate::error::{Error, Result};
+use crate::model::State;
+use crate::ocp::{Corridor, Obstacle, Problem};
+use crate::pipeline::PlanStatus;
+use crate::plan::{Plan, PlanSample};
+use crate::planner::{Planner, PlannerSettings};
+use crate::road::RoadFrame;
+use crate::vehicle::Vehicle;
+use std::time::Instant;
+
+/// Settings of a drive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveSettings {
+    /// Planning window ahead of the vehicle's station, m.
+    pub window: f64,
+    /// Reference arc length driven per cycle, m (a multiple of the problem's `ds`).
+    pub step: f64,
+    /// Standard deviation of the measured position, m (headings: a tenth of it in rad).
+    pub noise: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Obstacles become known within this many metres ahead (`None`: all from the start).
+    pub reveal: Option<f64>,
+    /// Real-time iteration: one SQP iteration per cycle.
+    pub rti: bool,
+    /// Deadline of a cycle's planning, s.
+    pub max_time: Option<f64>,
+    /// How the truth vehicle differs from the planner's.
+    pub mismatch: Mismatch,
+}
+
+impl Default for DriveSettings {
+    fn default() -> Self {
+        DriveSettings {
+            window: 60.0,
+            step: 2.0,
+            noise: 0.0,
+            seed: 0,
+            reveal: None,
+            rti: false,
+            max_time: None,
+            mismatch: Mismatch::default(),
+        }
+    }
+}
+
+/// Relative tolerance of "a multiple of ds".
+const GRID_TOLERANCE: f64 = 1e-6;
+
+impl DriveSettings {
+    /// Checks the settings against the problem; errors name `prefix` + the setting
+    /// (`--window` for the command line).
+    pub fn validate(&self, problem: &Problem, prefix: &str) -> Result<()> {
+        let ds = problem.ds;
+        let field = |name: &str| format!("{prefix}{name}");
+        if !(self.step.is_finite() && self.step > 0.0) {
+            return Err(Error::invalid(
+                field("step"),
+                format!("must be a positive distance in metres, got {}", self.step),
+            ));
+        }
+        let k = self.step / ds;
+        if (k - k.round()).abs() > GRID_TOLERANCE * k.max(1.0) || k.round() < 1.0 {
+            return Err(Error::invalid(
+                field("step"),
+                format!(
+                    "{} m is not a whole number of sampling intervals (ds = {ds} m)",
+                    self.step
+                ),
+            ));
+        }
+        if !(self.window.is_finite() && self.window > 0.0) {
+            return Err(Error::invalid(
+                field("window"),
+                format!("must be a positive distance in metres, got {}", self.window),
+            ));
+        }
+        let least = self.step + 2.0 * ds;
+        if self.window < least - 1e-9 {
+            return Err(Error::invalid(
+                field("window"),
+                format!(
+                    "{} m must reach at least two sampling intervals past the step ({} m + 2 x {ds} m = {least} m)",
+                    self.window, self.step
+                ),
+            ));
+        }
+        let length = problem.vehicle.overall_length();
+        if self.window < length {
+            return Err(Error::invalid(
+                field("window"),
+                format!(
+                    "{} m is shorter than the vehicle ({length:.2} m)",
+                    self.window
+                ),
+            ));
+        }
+        if !(self.noise.is_finite() && self.noise >= 0.0 && self.noise <= 1.0) {
+            return Err(Error::invalid(
+                field("noise"),
+                format!(
+                    "must be a standard deviation in [0, 1] m, got {}",
+                    self.noise
+                ),
+            ));
+        }
+        if let Some(r) = self.reveal {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(Error::invalid(
+                    field("reveal"),
+                    format!("must be a positive distance in metres, got {r}"),
+                ));
+            }
+        }
+        if let Some(t) = self.max_time {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(Error::invalid(
+                    field("max-time"),
+                    format!("must be a positive time in seconds, got {t}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Sampling intervals per cycle.
+    fn step_intervals(&self, ds: f64) -> usize {
+        (self.step / ds).round() as usize
+    }
+}
+
+/// One cycle of the loop.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cycle {
+    /// Cycle number, from 0.
+    pub index: usize,
+    /// The cycle's station `s_c`, m.
+    pub s: f64,
+    /// The measured road-aligned state the cycle planned from (`e_y`, `e_psi`, `beta_1..`).
+    pub measured: State,
+    /// Station of the measured pose's foot point, m.
+    pub measured_s: f64,
+    /// Planning time: obstacles and `replan`, s.
+    pub solve_time_s: f64,
+    /// Of it, the SQP's own solve time, s.
+    pub sqp_time_s: f64,
+    /// Of it, the independent check of the plan, s.
+    pub check_time_s: f64,
+    /// SQP iterations of the cycle.
+    pub sqp_iterations: usize,
+    /// The plan's status (`None` when `replan` returned an error).
+    pub status: Option<PlanStatus>,
+    /// The error `replan` returned, if any.
+    pub error: Option<String>,
+    /// The independent check verified the plan.
+    pub verified: bool,
+    /// The plan was used (else the previous one was kept).
+    pub used: bool,
+    /// Not used, or over the deadline.
+    pub deadline_miss: bool,
+    /// Obstacles the planner knew.
+    pub known_obstacles: usize,
+}
+
+/// What a drive produced.
+#[derive(Debug, Clone)]
+pub struct Drive {
+    /// The problem with the truth vehicle and every obstacle: the driven motion is checked
+    /// and measured against it.
+    pub truth_problem: Problem,
+    /// The motion driven, one row per sample (the `kappa` column the inputs applied).
+    pub driven: Plan,
+    /// The cycles.
+    pub cycles: Vec<Cycle>,
+    /// Why the drive stopped before the road's end (`None`: it reached the end).
+    pub stopped: Option<String>,
+}
+
+impl Drive {
+    /// Cycles that missed their deadline.
+    pub fn deadline_misses(&self) -> usize {
+        self.cycles.iter().filter(|c| c.deadline_miss).count()
+    }
+
+    /// The planning times of the cycles, sorted.
+    fn sorted_times(&self) -> Vec<f64> {
+        sorted(self.cycles.iter().map(|c| c.solve_time_s))
+    }
+
+    /// Median planning time of a cycle, s.
+    pub fn cycle_time_median(&self) -> f64 {
+        median(&self.sorted_times())
+    }
+
+    /// Medians over the cycles of the SQP's time, the check's and the rest of the planning
+    /// time (building the window, the plan, its metrics, the obstacles), s.
+    pub fn cycle_time_split_median(&self) -> [f64; 3] {
+        let rest = self
+            .cycles
+            .iter()
+            .map(|c| c.solve_time_s - c.sqp_time_s - c.check_time_s);
+        [
+            median(&sorted(self.cycles.iter().map(|c| c.sqp_time_s))),
+            median(&sorted(self.cycles.iter().map(|c| c.check_time_s))),
+            median(&sorted(rest)),
+        ]
+    }
+
+    /// 99th percentile (nearest rank: the smallest time at least 99 % of the cycles do not
+    /// exceed), s.
+    pub fn cycle_time_p99(&self) -> f64 {
+        let t = self.sorted_times();
+        if t.is_empty() {
+            return f64::NAN;
+        }
+        let rank = ((0.99 * t.len() as f64).ceil() as usize).clamp(1, t.len());
+        t[rank - 1]
+    }
+
+    /// Longest planning time of a cycle, s.
+    pub fn cycle_time_max(&self) -> f64 {
+        self.sorted_times().last().copied().unwrap_or(f64::NAN)
+    }
+}
+
+fn sorted(values: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut t: Vec<f64> = values.collect();
+    t.sort_by(f64::total_cmp);
+    t
+}
+
+fn median(sorted: &[f64]) -> f64 {
+    match sorted.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => sorted[n / 2],
+        n => 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]),
+    }
+}
+
+/// Where each obstacle lies along the road: its station extent.
+fn obstacle_extents(problem: &Problem) -> Vec<(f64, f64)> {
+    let lo = -problem.vehicle.overall_length() - 10.0;
+    let hi = problem.road.length() + problem.vehicle.overall_length() + 10.0;
+    problem
+        .obstacles
+        .iter()
+        .map(|ob| {
+            Corridor::build(
+                &problem.road,
+                std::slice::from_ref(ob),
+                lo,
+                hi,
+                problem.margin,
+                problem.point_spacing(),
+            )
+            .obstacles
+            .first()
+            .map_or((f64::NEG_INFINITY, f64::INFINITY), |o| (o.s_min, o.s_max))
+        })
+        .collect()
+}
+
+/// Obstacles known at station `s`: those with some part within `reveal` m ahead and not
+/// behind the vehicle's reach (its overall length behind unit 1's axle).
+fn known_at(extents: &[(f64, f64)], s: f64, reveal: Option<f64>, reach: f64) -> Vec<usize> {
+    (0..extents.len())
+        .filter(|&j| match reveal {
+            None => true,
+            Some(r) => extents[j].0 <= s + r && extents[j].1 >= s - reach,
+        })
+        .collect()
+}
+
+/// The plan being driven: its first sample index on the road's grid and its inputs.
+struct Used {
+    start: usize,
+    kappas: Vec<f64>,
+}
+
+/// Drives the problem's road in closed loop (see the module documentation). Errors are
+/// bad settings or a planner that cannot be built; a drive that cannot go on (no usable
+/// plan, the truth leaving the road's frame) ends early with [`Drive::stopped`] set.
+pub fn drive(problem: &Problem, settings: &DriveSettings) -> Result<Drive> {
+    settings.validate(problem, "drive.")?;
+    let truth_vehicle: Vehicle = settings
+        .mismatch
+        .apply(&problem.vehicle, "drive.mismatch")?;
+    let line = &problem.road.line;
+    let ds = problem.ds;
+    let n = problem.n;
+    let nz = problem.vehicle.state_dim();
+    let step = settings.step_intervals(ds);
+    let mut planner = Planner::new(
+        problem.clone(),
+        PlannerSettings {
+            window: settings.window,
+            rti: settings.rti,
+            sqp: crate::sqp::Settings {
+                max_time: settings.max_time,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+    )?;
+    let extents = obstacle_extents(problem);
+    let reach = problem.vehicle.overall_length();
+    let mut truth = Truth::at_station(line, &truth_vehicle, problem.s0, &problem.z0)?;
+    let mut frame = RoadFrame::with_hint(line, problem.s0);
+    let mut noise = PoseNoise::new(settings.noise, settings.seed);
+    let mut rows: Vec<PlanSample> = Vec::with_capacity(n + 1);
+    let mut cycles = Vec::new();
+    let mut used: Option<Used> = None;
+    let mut known: Option<Vec<usize>> = None;
+    let mut kappa = problem.kappa0;
+    let mut idx = 0;
+    let mut stopped = None;
+    while idx < n {
+        let s = problem.s(idx);
+        let st = truth.state();
+        let (mx, my, headings) = noise.measure(st.x, st.y, truth.headings());
+        let measured = match frame.state_from_pose(mx, my, &headings) {
+            Ok(m) => m,
+            Err(e) => {
+                stopped = Some(format!(
+                    "s = {s:.2} m: the measured pose has no road-aligned state: {e}"
+                ));
+                break;
+            }
+        };
+        let started = Instant::now();
+        let now_known = known_at(&extents, s, settings.reveal, reach);
+        let mut error = None;
+        if known.as_ref() != Some(&now_known) {
+            let obstacles: Vec<Obstacle> = now_known
+                .iter()
+                .map(|&j| problem.obstacles[j].clone())
+                .collect();
+            if let Err(e) = planner.set_obstacles(obstacles) {
+                error = Some(e.to_string());
+            }
+            known = Some(now_known.clone());
+        }
+        let outcome = match error {
+            Some(_) => None,
+            None => match planner.replan(s, &measured.state[..nz], kappa) {
+                Ok(o) => Some(o),
+                Err(e) => {
+                    error = Some(e.to_string());
+                    None
+                }
+            },
+        };
+        let solve_time_s = started.elapsed().as_secs_f64();
+        let usable = outcome.as_ref().is_some_and(|o| {
+            o.verified
+                && matches!(
+                    o.status,
+                    PlanStatus::Optimal | PlanStatus::TimeLimit | PlanStatus::MaxIterations
+                )
+        });
+        if usable {
+            let o = outcome.as_ref().expect("usable outcome");
+            used = Some(Used {
+                start: idx,
+                kappas: o.solution.kappas.clone(),
+            });
+        }
+        let late = settings.max_time.is_some_and(|t| solve_time_s > t);
+        cycles.push(Cycle {
+            index: cycles.len(),
+            s,
+            measured: measured.state,
+            measured_s: measured.s,
+            solve_time_s,
+            sqp_time_s: outcome.as_ref().map_or(0.0, |o| o.solution.solve_time_s),
+            check_time_s: outcome.as_ref().map_or(0.0, |o| o.verify_time_s),
+            sqp_iterations: outcome.as_ref().map_or(0, |o| o.solution.iterations),
+            status: outcome.as_ref().map(|o| o.status),
+            error,
+            verified: outcome.as_ref().is_some_and(|o| o.verified),
+            used: usable,
+            deadline_miss: !usable || late,
+            known_obstacles: now_known.len(),
+        });
+        // The last cycle drives to the road's end: after it fewer than two intervals would
+        // be left to plan.
+        let remaining = n - idx;
+        let count = if remaining <= step + 1 {
+            remaining
+        } else {
+            step
+        };
+        let Some(plan) = used.as_ref() else {
+            stopped = Some(format!("s = {s:.2} m: no usable plan yet"));
+            break;
+        };
+        let offset = idx - plan.start;
+        if plan.kappas.len() < offset + count {
+            stopped = Some(format!(
+                "s = {s:.2} m: the last usable plan (from s = {:.2} m) ends before the next cycle",
+                problem.s(plan.start)
+            ));
+            break;
+        }
+        for i in 0..count {
+            let k = plan.kappas[offset + i];
+            let row = truth.sample(line, problem.s(idx + i), k)?;
+            rows.push(row);
+            if let Err(e) = truth.drive_to(line, k, problem.s(idx + i + 1)) {
+                stopped = Some(e.to_string());
+                break;
+            }
+        }
+        if stopped.is_some() {
+            break;
+        }
+        idx += count;
+        kappa = plan
+            .kappas
+            .get(offset + count)
+            .copied()
+            .unwrap_or(plan.kappas[offset + count - 1]);
+    }
+    let last_kappa = rows.last().map_or(problem.kappa0, |r| r.kappa);
+    if stopped.is_none() || rows.len() == idx {
+        rows.push(truth.sample(line, problem.s(idx), last_kappa)?);
+    }
+    let mut truth_problem = problem.clone();
+    truth_problem.vehicle = truth_vehicle;
+    Ok(Drive {
+        truth_problem,
+        driven: Plan { ds, samples: rows },
+        cycles,
+        stopped,
+    })
+}

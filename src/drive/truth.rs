@@ -157,7 +157,8 @@ impl Truth {
                 return Ok(());
             }
             let rate = station_rate(&self.foot, self.state.theta[0]);
-            if !(rate > 1e-3) {
+            // (A NaN rate stops too.)
+            if rate.is_nan() || rate <= 1e-3 {
                 return Err(self.off_frame("unit 1 no longer moves along the road"));
             }
             let predicted = gap / rate;
