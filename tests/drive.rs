@@ -2,8 +2,11 @@
 //! turn, the closed loop on the paper's scenarios (exact rollout, noise and mismatch,
 //! obstacles revealed late), and bad input.
 
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 use tractrix::drive::{Mismatch, Truth};
 use tractrix::model::{state, Model};
+use tractrix::output::read_path_csv;
 use tractrix::plan::{Plan, PlanSample};
 use tractrix::road::{ReferenceLine, SegmentSpec};
 use tractrix::scenario::builtin;
@@ -16,7 +19,8 @@ fn max_row_difference(a: &[PlanSample], b: &[PlanSample]) -> (f64, usize, usize)
     for (i, (p, q)) in a.iter().zip(b).enumerate() {
         for (c, (x, y)) in p.csv_values().iter().zip(q.csv_values()).enumerate() {
             let d = (x - y).abs();
-            if !(d <= worst.0) {
+            // A NaN counts as the worst difference.
+            if d.is_nan() || d > worst.0 {
                 worst = (d, i, c);
             }
         }
@@ -172,4 +176,240 @@ fn mismatch_parsing_names_the_field() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("trailer_length"), "{e}");
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tractrix-drive-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn tractrix(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tractrix"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(out: &Output) -> String {
+    format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// `tractrix drive` into a fresh directory; asserts it succeeded.
+fn drive_into(name: &str, args: &[&str]) -> PathBuf {
+    let dir = tmp(name);
+    let out_dir = dir.display().to_string();
+    let mut all = vec!["drive"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", &out_dir, "--quiet"]);
+    let out = tractrix(&all);
+    assert!(
+        out.status.success(),
+        "drive {args:?} failed:\n{}",
+        text(&out)
+    );
+    dir
+}
+
+fn report(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap()
+}
+
+/// `tractrix check SCENARIO driven.csv`: its exit status and output.
+fn check(dir: &Path, scenario: &str) -> Output {
+    tractrix(&[
+        "check",
+        &dir.join(scenario).display().to_string(),
+        &dir.join("driven.csv").display().to_string(),
+    ])
+}
+
+#[test]
+fn drive_without_perturbation_is_the_exact_rollout_of_its_inputs() {
+    let dir = drive_into("exact", &["--builtin", "paper-uturn", "--ds", "0.2"]);
+    let mut sc = builtin("paper-uturn").unwrap();
+    sc.planner.ds = 0.2;
+    let problem = sc.problem().unwrap();
+    let text_csv = std::fs::read_to_string(dir.join("driven.csv")).unwrap();
+    let driven = read_path_csv(&text_csv, "driven.csv", problem.vehicle.units()).unwrap();
+    assert_eq!(
+        driven.samples.len(),
+        problem.n + 1,
+        "driven.csv covers the road"
+    );
+    let kappas = driven.inputs();
+    let states = problem
+        .model()
+        .rollout(&problem.road.line, 0.0, problem.ds, &problem.z0, &kappas);
+    let rollout = Plan::new(
+        &problem.road.line,
+        &problem.vehicle,
+        0.0,
+        problem.ds,
+        &kappas,
+        &states,
+    );
+    let (d, i, c) = max_row_difference(&driven.samples, &rollout.samples);
+    assert!(
+        d <= 1e-9,
+        "driven.csv and the rollout of its kappa column differ by {d:e} at row {i}, column {c}"
+    );
+    let out = check(&dir, "scenario.toml");
+    assert!(
+        out.status.success(),
+        "tractrix check on driven.csv:\n{}",
+        text(&out)
+    );
+    let r = report(&dir);
+    assert_eq!(r["status"], "completed");
+    assert_eq!(r["verified"], true);
+    for key in [
+        "cycles",
+        "cycle_time_median_s",
+        "cycle_time_p99_s",
+        "cycle_time_max_s",
+        "deadline_misses",
+        "truth",
+        "window",
+        "step",
+        "ds",
+        "noise",
+        "seed",
+        "reveal",
+        "cost",
+        "max_left",
+        "min_clearance",
+    ] {
+        assert!(r.get(key).is_some(), "report.json lacks {key}");
+    }
+    let cycles = std::fs::read_to_string(dir.join("cycles.csv")).unwrap();
+    let mut lines = cycles.lines();
+    assert_eq!(
+        lines.next(),
+        Some("cycle,s,solve_time_s,sqp_iterations,status,verified,e_y,e_psi,beta")
+    );
+    assert_eq!(lines.count() as u64, r["cycles"].as_u64().unwrap());
+    for f in ["plan.svg", "cycles.svg", "truth.toml", "scenario.toml"] {
+        assert!(dir.join(f).is_file(), "missing {f}");
+    }
+}
+
+#[test]
+fn noisy_mismatched_drive_stays_on_the_road() {
+    let dir = drive_into(
+        "noisy",
+        &[
+            "--builtin",
+            "paper-uturn",
+            "--ds",
+            "0.2",
+            "--noise",
+            "0.05",
+            "--mismatch",
+            "trailer_length=+0.5,hitch_offset=-0.1",
+            "--seed",
+            "7",
+        ],
+    );
+    // Checked against the truth vehicle: the driven motion is an exact rollout of its
+    // inputs on it, inside the road and clear of its edges.
+    let out = check(&dir, "truth.toml");
+    assert!(
+        out.status.success(),
+        "tractrix check with the truth vehicle:\n{}",
+        text(&out)
+    );
+    let r = report(&dir);
+    assert_eq!(r["verified"], true);
+    let truth = &r["truth"]["vehicle"];
+    assert!((truth["trailer_length"].as_f64().unwrap() - (13.97 + 0.5)).abs() < 1e-12);
+    assert!((truth["hitch_offset"].as_f64().unwrap() - (-0.30 - 0.1)).abs() < 1e-12);
+    // The nominal vehicle's check rejects it: the trailer is not where the planner's model
+    // puts it (the test can fail: the mismatch is real).
+    assert!(!check(&dir, "scenario.toml").status.success());
+}
+
+#[test]
+fn obstacles_revealed_late_are_avoided() {
+    let dir = drive_into(
+        "reveal",
+        &[
+            "--builtin",
+            "paper-obstacles",
+            "--ds",
+            "0.2",
+            "--reveal",
+            "60",
+        ],
+    );
+    let out = check(&dir, "scenario.toml");
+    assert!(
+        out.status.success(),
+        "tractrix check with every obstacle:\n{}",
+        text(&out)
+    );
+    let r = report(&dir);
+    assert!(r["min_clearance_obstacle"].as_f64().unwrap() > 0.0);
+    // The first cycle knows only the obstacles within 60 m.
+    let cycles = std::fs::read_to_string(dir.join("cycles.csv")).unwrap();
+    assert!(cycles.lines().count() > 2);
+}
+
+#[test]
+fn bad_drive_input_names_the_flag() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["--step", "0"], "--step"),
+        (&["--step", "-2"], "--step"),
+        (&["--step", "0.25"], "--step"),
+        (&["--step", "nan"], "--step"),
+        (&["--window", "2"], "--window"),
+        (&["--window", "10"], "--window"),
+        (&["--window", "-60"], "--window"),
+        (&["--noise", "-0.1"], "--noise"),
+        (&["--noise", "inf"], "--noise"),
+        (&["--reveal", "0"], "--reveal"),
+        (&["--max-time", "0"], "max_time"),
+        (
+            &["--mismatch", "trailer_lenght=+0.5"],
+            "--mismatch trailer_lenght",
+        ),
+        (
+            &["--mismatch", "trailer_length=0.5"],
+            "--mismatch trailer_length",
+        ),
+        (
+            &["--mismatch", "trailer_length=+abc"],
+            "--mismatch trailer_length",
+        ),
+        (&["--mismatch", "trailer_length=-14"], "--mismatch"),
+        (&["--mismatch", "hitch_offset"], "--mismatch"),
+        (&["--mismatch", ""], "--mismatch"),
+        (&["--ds", "0"], "ds"),
+        (&["--seed", "-1"], "--seed"),
+    ];
+    let dir = tmp("bad");
+    let out_dir = dir.display().to_string();
+    for (args, needle) in cases {
+        let mut all = vec!["drive", "--builtin", "paper-uturn", "--out", &out_dir];
+        all.extend_from_slice(args);
+        let out = tractrix(&all);
+        let t = text(&out);
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{args:?}: exit {:?}\n{t}",
+            out.status
+        );
+        assert!(
+            t.contains(needle),
+            "{args:?}: the error does not name {needle}:\n{t}"
+        );
+        assert!(!t.contains("panicked"), "{args:?} panicked:\n{t}");
+        assert!(!dir.join("driven.csv").exists(), "{args:?} drove anyway");
+    }
 }

@@ -4,6 +4,7 @@ mod bench;
 mod check;
 mod commonroad;
 mod compare;
+mod drive;
 mod plan;
 mod regulation;
 mod report;
@@ -40,6 +41,11 @@ struct Cli {
 enum Command {
     /// Plan a scenario: writes DIR/path.csv, DIR/report.json, DIR/plan.svg, DIR/profiles.svg.
     Plan(PlanArgs),
+    /// Drive a scenario in closed loop: plan a window ahead, drive a step of it on a truth
+    /// model (optionally with measurement noise, parameter mismatch, obstacles revealed
+    /// late), repeat to the road's end: DIR/driven.csv, DIR/cycles.csv, DIR/report.json,
+    /// DIR/plan.svg, DIR/cycles.svg.
+    Drive(drive::DriveArgs),
     /// Check a plan (path.csv) against a scenario with an independent Cartesian model and
     /// exact geometry; exits 1 when anything fails.
     Check(check::CheckArgs),
@@ -321,6 +327,7 @@ pub fn main() -> i32 {
     }));
     let result = match command {
         Command::Plan(a) => plan::run(&a),
+        Command::Drive(a) => drive::run(&a),
         Command::Check(a) => check::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Compare(a) => compare::run(&a),

@@ -1,0 +1,212 @@
+//! `tractrix drive`: the closed loop of DESIGN "Receding horizon".
+
+use super::plan::{provenance, write_scenarios};
+use super::{write, ScenarioArgs, EXIT_NOT_OPTIMAL};
+use anyhow::{Context, Result};
+use clap::Args;
+use std::io::Write as _;
+use std::path::PathBuf;
+use tractrix::drive::{cycles_csv, drive, DriveReport, DriveSettings, Mismatch};
+use tractrix::figures::{cycles_figure, plan_figure_with, PlanFigureOptions};
+use tractrix::output::path_csv;
+use tractrix::qp::QpChoice;
+
+/// The driven motion.
+pub const DRIVEN_FILE: &str = "driven.csv";
+/// One row per cycle.
+pub const CYCLES_FILE: &str = "cycles.csv";
+/// The scenario with the truth vehicle: `tractrix check DIR/truth.toml DIR/driven.csv`.
+pub const TRUTH_SCENARIO_FILE: &str = "truth.toml";
+
+#[derive(Args, Clone, Debug)]
+pub struct DriveArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Planning window ahead of the vehicle's station, m.
+    #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
+    pub window: f64,
+    /// Reference arc length driven per cycle, m (a whole number of --ds).
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    pub step: f64,
+    /// Measurement noise: standard deviation of the measured position, m (each heading: a
+    /// tenth of it, in rad).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub noise: f64,
+    /// Seed of the measurement noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The truth vehicle's parameters differ from the planner's: name=+delta,name=-delta,...
+    /// (m; wheelbase, front_overhang, rear_overhang, width, hitch_offset, trailer_length,
+    /// trailer_rear_overhang).
+    #[arg(long, allow_hyphen_values = true)]
+    pub mismatch: Option<String>,
+    /// Obstacles become known when some part of them is within this many metres ahead
+    /// (default: all known from the start).
+    #[arg(long, allow_negative_numbers = true)]
+    pub reveal: Option<f64>,
+    /// Real-time iteration: one SQP iteration per cycle from the shifted solution.
+    #[arg(long)]
+    pub rti: bool,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Print only errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Prints a line; a closed stdout is not an error worth a panic.
+fn say(line: &str) {
+    let _ = writeln!(std::io::stdout(), "{line}");
+}
+
+impl DriveArgs {
+    /// The drive settings of the flags.
+    pub fn settings(&self) -> Result<DriveSettings> {
+        let mismatch = match &self.mismatch {
+            Some(text) => Mismatch::parse(text, "--mismatch")?,
+            None => Mismatch::default(),
+        };
+        Ok(DriveSettings {
+            window: self.window,
+            step: self.step,
+            noise: self.noise,
+            seed: self.seed,
+            reveal: self.reveal,
+            rti: self.rti,
+            max_time: self.scenario.max_time,
+            mismatch,
+        })
+    }
+}
+
+pub fn run(args: &DriveArgs) -> Result<i32> {
+    let (name, scenario, problem) = args.scenario.problem()?;
+    for w in scenario.warnings() {
+        eprintln!("warning: {w}");
+    }
+    let settings = args.settings()?;
+    settings.validate(&problem, "--")?;
+    // The truth vehicle is validated here too, so that its error names the flag.
+    let truth_vehicle = settings.mismatch.apply(&problem.vehicle, "--mismatch")?;
+    let driven = drive(&problem, &settings)?;
+    let dir = &args.out;
+    write_scenarios(dir, &name, &scenario)?;
+    let mut truth_scenario = if scenario.is_map_source() {
+        scenario.resolved()?
+    } else {
+        scenario.with_absolute_paths()
+    };
+    truth_scenario.vehicle = (&truth_vehicle).into();
+    truth_scenario.name = Some(format!("{name} (truth vehicle)"));
+    write(&dir.join(TRUTH_SCENARIO_FILE), &truth_scenario.to_toml())?;
+    write(&dir.join(CYCLES_FILE), &cycles_csv(&driven))?;
+    write(&dir.join(DRIVEN_FILE), &path_csv(&driven.driven))?;
+    let mark = |ok: bool| {
+        if ok {
+            ""
+        } else {
+            " — NOT on the road / clear"
+        }
+    };
+    let outcome = driven.outcome();
+    if outcome.is_none() {
+        for stale in ["report.json", "plan.svg"] {
+            let path = dir.join(stale);
+            if path.exists() {
+                std::fs::remove_file(&path)
+                    .with_context(|| format!("cannot remove the stale {}", path.display()))?;
+            }
+        }
+    }
+    if let Some(outcome) = &outcome {
+        let report = DriveReport::new(&name, &driven, outcome, &settings)
+            .with_provenance(provenance(&args.scenario, &scenario, QpChoice::default())?);
+        write(&dir.join("report.json"), &report.to_json())?;
+        let [what, _] = tractrix::figures::plan_subtitles(&driven.truth_problem, outcome);
+        let what = what.split(": status").next().unwrap_or(&what).to_string();
+        let m = &outcome.metrics;
+        let figure = PlanFigureOptions {
+            subtitles: vec![
+                format!(
+                    "{what}; window {} m, step {} m, noise {} m, mismatch {}, reveal {}{}",
+                    settings.window,
+                    settings.step,
+                    settings.noise,
+                    if settings.mismatch.is_empty() {
+                        "none".to_string()
+                    } else {
+                        settings.mismatch.to_string()
+                    },
+                    settings
+                        .reveal
+                        .map_or("all".to_string(), |r| format!("{r} m")),
+                    if settings.rti { ", RTI" } else { "" }
+                ),
+                format!(
+                    "driven (truth vehicle): check {}, max left {:.2} m, max right {:.2} m, min clearance {:.3} m",
+                    if outcome.verified { "passed" } else { "FAILED" },
+                    m.max_left,
+                    m.max_right,
+                    outcome.check.min_clearance
+                ),
+            ],
+            ..Default::default()
+        };
+        write(
+            &dir.join("plan.svg"),
+            &plan_figure_with(
+                &format!("{name}: driven swept path{}", mark(outcome.verified)),
+                &driven.truth_problem,
+                outcome,
+                &figure,
+            )
+            .to_svg(),
+        )?;
+    }
+    write(
+        &dir.join("cycles.svg"),
+        &cycles_figure(
+            &format!("{name}: receding-horizon cycles"),
+            &driven,
+            settings.step,
+            settings.max_time,
+        )
+        .to_svg(),
+    )?;
+    if !args.quiet {
+        say(&format!(
+            "{name}: {} cycles, window {} m, step {} m, ds {} m; cycle time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} deadline misses",
+            driven.cycles.len(),
+            settings.window,
+            settings.step,
+            problem.ds,
+            1e3 * driven.cycle_time_median(),
+            1e3 * driven.cycle_time_p99(),
+            1e3 * driven.cycle_time_max(),
+            driven.deadline_misses()
+        ));
+        if let Some(why) = &driven.stopped {
+            say(&format!("STOPPED before the road's end: {why}"));
+        }
+        if let Some(o) = &outcome {
+            say(&format!(
+                "driven: cost {:.4}, max left {:.2} m, max right {:.2} m, min clearance {:.3} m; check with the truth vehicle {}",
+                o.solution.cost,
+                o.metrics.max_left,
+                o.metrics.max_right,
+                o.check.min_clearance,
+                if o.verified { "passed" } else { "FAILED" }
+            ));
+            for line in o.check.summary() {
+                say(&format!("  {line}"));
+            }
+        }
+        say(&format!(
+            "wrote {}/{{{DRIVEN_FILE}, {CYCLES_FILE}, report.json, plan.svg, cycles.svg, scenario.toml, {TRUTH_SCENARIO_FILE}}}",
+            dir.display()
+        ));
+    }
+    let ok = driven.stopped.is_none() && outcome.as_ref().is_some_and(|o| o.verified);
+    Ok(if ok { 0 } else { EXIT_NOT_OPTIMAL })
+}
