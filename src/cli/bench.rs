@@ -5,6 +5,7 @@ use anyhow::{bail, Result};
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use tractrix::drive::{drive, DriveSettings};
 use tractrix::ocp::Objective;
 use tractrix::qp::QpChoice;
 use tractrix::scenario::{builtin, builtin_names, Scenario, SegmentFile};
@@ -15,9 +16,12 @@ pub struct BenchArgs {
     /// Timed runs per case (after one warm-up run).
     #[arg(long, default_value_t = 5)]
     pub repeat: usize,
-    /// Scenarios: built-ins, or the map cases odr-clothoid-road, odr-smoke-lane and
-    /// odr-smoke-road (read from --data; skipped with a note when it is absent). Default:
-    /// paper-uturn, paper-roundabout, paper-obstacles, junction-right90.
+    /// Scenarios: built-ins, the map cases odr-clothoid-road, odr-smoke-lane and
+    /// odr-smoke-road (read from --data; skipped with a note when it is absent), or the
+    /// closed-loop cases drive-paper-uturn, drive-paper-obstacles (obstacles revealed at 60
+    /// m) and drive-paper-roundabout (`tractrix drive`, window 60 m, step 2 m, ds 0.2 m, j3:
+    /// cycle times). Default: paper-uturn, paper-roundabout, paper-obstacles,
+    /// junction-right90 and the three drive cases.
     #[arg(long, value_delimiter = ',')]
     pub scenarios: Vec<String>,
     /// Where the map cases' road files are.
@@ -29,7 +33,8 @@ pub struct BenchArgs {
     /// Also run the U-turn extended with straights to these horizons, m (j3, ds 0.1).
     #[arg(long, value_delimiter = ',', num_args = 0..)]
     pub scaling: Option<Vec<f64>>,
-    /// Print JSON instead of a table.
+    /// Print JSON instead of a table: the plan rows as an array, or with drive cases an
+    /// object `{ "plans": [...], "drives": [...] }`.
     #[arg(long)]
     pub json: bool,
     /// QP backend of the SQP: `clarabel` or `riccati`.
@@ -79,6 +84,52 @@ const MAP_CASES: [(&str, &str, &str, &str); 3] = [
     ),
 ];
 
+/// The closed-loop cases: name, built-in scenario, obstacles revealed at (m).
+const DRIVE_CASES: [(&str, &str, Option<f64>); 3] = [
+    ("drive-paper-uturn", "paper-uturn", None),
+    ("drive-paper-obstacles", "paper-obstacles", Some(60.0)),
+    ("drive-paper-roundabout", "paper-roundabout", None),
+];
+
+/// One closed-loop case.
+#[derive(Debug, Clone, Serialize)]
+pub struct DriveRow {
+    pub case: String,
+    pub cycles: usize,
+    pub median_s: f64,
+    pub p99_s: f64,
+    pub max_s: f64,
+    pub deadline_misses: usize,
+    pub sqp_iterations_median: usize,
+    pub completed: bool,
+}
+
+/// Runs a closed-loop case: window 60 m, step 2 m, ds 0.2 m, j3, with a warm-up drive.
+fn run_drive_case(name: &str, base: &str, reveal: Option<f64>) -> Result<DriveRow> {
+    let mut sc = builtin(base).expect("built in");
+    sc.planner.ds = 0.2;
+    sc.planner.objective = "j3".into();
+    let problem = sc.problem()?;
+    let settings = DriveSettings {
+        reveal,
+        ..DriveSettings::default()
+    };
+    drive(&problem, &settings)?;
+    let d = drive(&problem, &settings)?;
+    let mut iterations: Vec<usize> = d.cycles.iter().map(|c| c.sqp_iterations).collect();
+    iterations.sort_unstable();
+    Ok(DriveRow {
+        case: name.to_string(),
+        cycles: d.cycles.len(),
+        median_s: d.cycle_time_median(),
+        p99_s: d.cycle_time_p99(),
+        max_s: d.cycle_time_max(),
+        deadline_misses: d.deadline_misses(),
+        sqp_iterations_median: iterations.get(iterations.len() / 2).copied().unwrap_or(0),
+        completed: d.stopped.is_none(),
+    })
+}
+
 /// The scenario of a case name: a built-in, or a map case (`None` when its file is absent).
 fn case_scenario(name: &str, data: &Path) -> Result<Option<Scenario>> {
     if let Some(sc) = builtin(name) {
@@ -87,6 +138,7 @@ fn case_scenario(name: &str, data: &Path) -> Result<Option<Scenario>> {
     let Some((_, file, route, edges)) = MAP_CASES.iter().find(|c| c.0 == name) else {
         let mut known = builtin_names();
         known.extend(MAP_CASES.iter().map(|c| c.0));
+        known.extend(DRIVE_CASES.iter().map(|c| c.0));
         bail!(
             "--scenarios: unknown case \"{name}\" (known: {})",
             known.join(", ")
@@ -185,6 +237,9 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
             "paper-roundabout",
             "paper-obstacles",
             "junction-right90",
+            "drive-paper-uturn",
+            "drive-paper-obstacles",
+            "drive-paper-roundabout",
         ]
         .map(String::from)
         .to_vec()
@@ -199,7 +254,16 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
         );
     }
     let mut rows = Vec::new();
+    let mut drive_rows = Vec::new();
     for name in &scenarios {
+        if let Some((case, base, reveal)) = DRIVE_CASES.iter().find(|c| c.0 == name) {
+            let row = run_drive_case(case, base, *reveal)?;
+            if !args.json {
+                eprintln!("  {} done: cycle median {:.4} s", row.case, row.median_s);
+            }
+            drive_rows.push(row);
+            continue;
+        }
         let Some(sc) = case_scenario(name, &args.data)? else {
             continue;
         };
@@ -240,7 +304,15 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
         }
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        // The plan rows as an array, as before; with drive cases an object of both.
+        let text = if drive_rows.is_empty() {
+            serde_json::to_string_pretty(&rows)?
+        } else {
+            serde_json::to_string_pretty(
+                &serde_json::json!({ "plans": rows, "drives": drive_rows }),
+            )?
+        };
+        println!("{text}");
     } else {
         println!(
             "| case | QP | N | status | median solve [s] | worst [s] | SQP it | QP it | evaluate | assemble | QP solve | peak RSS [MB] |"
@@ -261,6 +333,24 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
                 100.0 * r.assemble_share,
                 100.0 * r.qp_share,
                 r.peak_rss_mb.map_or("-".into(), |m| format!("{m:.0}"))
+            );
+        }
+    }
+    if !args.json && !drive_rows.is_empty() {
+        println!();
+        println!("| drive case (window 60 m, step 2 m, ds 0.2 m, j3) | cycles | cycle median [ms] | p99 [ms] | max [ms] | deadline misses | SQP it (median) | completed |");
+        println!("|---|---|---|---|---|---|---|---|");
+        for r in &drive_rows {
+            println!(
+                "| {} | {} | {:.2} | {:.2} | {:.2} | {} | {} | {} |",
+                r.case,
+                r.cycles,
+                1e3 * r.median_s,
+                1e3 * r.p99_s,
+                1e3 * r.max_s,
+                r.deadline_misses,
+                r.sqp_iterations_median,
+                r.completed
             );
         }
     }
