@@ -104,6 +104,18 @@ impl Planner {
         &self.settings
     }
 
+    /// Replaces the settings (validated; an error keeps the old ones): the workspace and the
+    /// last plan, the next warm start, stay. A closed loop plans its start without a
+    /// deadline, then sets one for the cycles on the move.
+    pub fn set_settings(&mut self, settings: PlannerSettings) -> Result<()> {
+        settings.validate()?;
+        if settings.qp != self.settings.qp {
+            self.backend = settings.qp.backend();
+        }
+        self.settings = settings;
+        Ok(())
+    }
+
     /// Replaces the obstacles the planner knows of (those revealed so far); each is checked
     /// as [`Problem::builder`] checks obstacles, and an error leaves the known ones as they
     /// were.
