@@ -699,8 +699,9 @@ pub fn cycles_figure(title: &str, drive: &Drive, step: f64, max_time: Option<f64
     chart
         .set_title(title)
         .add_subtitle(&format!(
-            "{} cycles: planning time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} deadline misses",
+            "{} cycles: start {:.1} ms; on the move median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} deadline misses",
             drive.cycles.len(),
+            1e3 * drive.start_time(),
             1e3 * drive.cycle_time_median(),
             1e3 * drive.cycle_time_p99(),
             1e3 * drive.cycle_time_max(),

@@ -49,17 +49,13 @@ fn truth_rows(
     let mut truth = Truth::at_station(line, v, 0.0, &state(z0)).expect("placed");
     let mut rows = Vec::new();
     for (i, &k) in kappas.iter().enumerate() {
-        rows.push(truth.sample(line, i as f64 * ds, k).expect("row"));
+        rows.push(truth.sample(line, i as f64 * ds, k));
         truth
             .drive_to(line, k, (i + 1) as f64 * ds)
             .expect("driven");
     }
     let last = *kappas.last().expect("inputs");
-    rows.push(
-        truth
-            .sample(line, kappas.len() as f64 * ds, last)
-            .expect("row"),
-    );
+    rows.push(truth.sample(line, kappas.len() as f64 * ds, last));
     rows
 }
 
@@ -391,6 +387,8 @@ fn bad_drive_input_names_the_flag() {
         (&["--mismatch", ""], "--mismatch"),
         (&["--ds", "0"], "ds"),
         (&["--seed", "-1"], "--seed"),
+        (&["--seed", "x"], "--seed"),
+        (&["--window", "1e400"], "--window"),
     ];
     let dir = tmp("bad");
     let out_dir = dir.display().to_string();

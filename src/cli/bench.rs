@@ -96,6 +96,7 @@ const DRIVE_CASES: [(&str, &str, Option<f64>); 3] = [
 pub struct DriveRow {
     pub case: String,
     pub cycles: usize,
+    pub start_s: f64,
     pub median_s: f64,
     pub p99_s: f64,
     pub max_s: f64,
@@ -104,7 +105,8 @@ pub struct DriveRow {
     pub completed: bool,
 }
 
-/// Runs a closed-loop case: window 60 m, step 2 m, ds 0.2 m, j3, with a warm-up drive.
+/// Runs a closed-loop case: window 60 m, step 2 m, ds 0.2 m, j3, after a warm-up drive. The
+/// cycle times are those of the cycles on the move (the start, cycle 0, apart).
 fn run_drive_case(name: &str, base: &str, reveal: Option<f64>) -> Result<DriveRow> {
     let mut sc = builtin(base).expect("built in");
     sc.planner.ds = 0.2;
@@ -121,6 +123,7 @@ fn run_drive_case(name: &str, base: &str, reveal: Option<f64>) -> Result<DriveRo
     Ok(DriveRow {
         case: name.to_string(),
         cycles: d.cycles.len(),
+        start_s: d.start_time(),
         median_s: d.cycle_time_median(),
         p99_s: d.cycle_time_p99(),
         max_s: d.cycle_time_max(),
@@ -313,7 +316,7 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
             )?
         };
         println!("{text}");
-    } else {
+    } else if !rows.is_empty() {
         println!(
             "| case | QP | N | status | median solve [s] | worst [s] | SQP it | QP it | evaluate | assemble | QP solve | peak RSS [MB] |"
         );
@@ -337,14 +340,17 @@ pub fn run(args: &BenchArgs) -> Result<i32> {
         }
     }
     if !args.json && !drive_rows.is_empty() {
-        println!();
-        println!("| drive case (window 60 m, step 2 m, ds 0.2 m, j3) | cycles | cycle median [ms] | p99 [ms] | max [ms] | deadline misses | SQP it (median) | completed |");
-        println!("|---|---|---|---|---|---|---|---|");
+        if !rows.is_empty() {
+            println!();
+        }
+        println!("| drive case (window 60 m, step 2 m, ds 0.2 m, j3) | cycles | start [ms] | cycle median [ms] | p99 [ms] | max [ms] | deadline misses | SQP it (median) | completed |");
+        println!("|---|---|---|---|---|---|---|---|---|");
         for r in &drive_rows {
             println!(
-                "| {} | {} | {:.2} | {:.2} | {:.2} | {} | {} | {} |",
+                "| {} | {} | {:.1} | {:.2} | {:.2} | {:.2} | {} | {} | {} |",
                 r.case,
                 r.cycles,
+                1e3 * r.start_s,
                 1e3 * r.median_s,
                 1e3 * r.p99_s,
                 1e3 * r.max_s,

@@ -33,7 +33,7 @@ pub struct DriveArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub noise: f64,
     /// Seed of the measurement noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
     /// The truth vehicle's parameters differ from the planner's: name=+delta,name=-delta,...
     /// (m; wheelbase, front_overhang, rear_overhang, width, hitch_offset, trailer_length,
@@ -176,11 +176,12 @@ pub fn run(args: &DriveArgs) -> Result<i32> {
     )?;
     if !args.quiet {
         say(&format!(
-            "{name}: {} cycles, window {} m, step {} m, ds {} m; cycle time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} deadline misses",
+            "{name}: {} cycles, window {} m, step {} m, ds {} m; start {:.1} ms, cycle time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} deadline misses",
             driven.cycles.len(),
             settings.window,
             settings.step,
             problem.ds,
+            1e3 * driven.start_time(),
             1e3 * driven.cycle_time_median(),
             1e3 * driven.cycle_time_p99(),
             1e3 * driven.cycle_time_max(),
@@ -202,8 +203,13 @@ pub fn run(args: &DriveArgs) -> Result<i32> {
                 say(&format!("  {line}"));
             }
         }
+        let figures = if outcome.is_some() {
+            "report.json, plan.svg, cycles.svg"
+        } else {
+            "cycles.svg (too little driven for report.json and plan.svg)"
+        };
         say(&format!(
-            "wrote {}/{{{DRIVEN_FILE}, {CYCLES_FILE}, report.json, plan.svg, cycles.svg, scenario.toml, {TRUTH_SCENARIO_FILE}}}",
+            "wrote {}/{{{DRIVEN_FILE}, {CYCLES_FILE}, {figures}, scenario.toml, {TRUTH_SCENARIO_FILE}}}",
             dir.display()
         ));
     }

@@ -18,10 +18,14 @@
 //! 4. **drive**: the truth drives the next `step` metres (the rest of the road on the last
 //!    cycle) with the used plan's inputs, each held on its interval of reference arc length.
 //!
-//! A cycle is a **deadline miss** when its plan is not used, or when a deadline
-//! (`max_time`) is set and the cycle's planning time exceeds it. The planning time is the
-//! wall time of handing the planner the known obstacles and of `replan` (including its
-//! independent check), not the simulation.
+//! Cycle 0 is the **start**: the vehicle has not moved yet, so it is planned cold, to
+//! convergence and without a deadline (also with RTI). Every later cycle, **on the move**,
+//! has the deadline `max_time` and, with RTI, one SQP iteration. A cycle is a **deadline
+//! miss** when its plan is not used, or when it is on the move, a deadline is set and its
+//! planning time exceeds it. The planning time is the wall time of handing the planner the
+//! known obstacles and of `replan` (including the outcome the library builds: the
+//! independent check and the metrics of the plan), not the simulation. The cycle-time
+//! statistics are over the cycles on the move; the start's time is reported apart.
 
 pub mod mismatch;
 pub mod noise;
@@ -217,32 +221,41 @@ impl Drive {
         self.cycles.iter().filter(|c| c.deadline_miss).count()
     }
 
-    /// The planning times of the cycles, sorted.
-    fn sorted_times(&self) -> Vec<f64> {
-        sorted(self.cycles.iter().map(|c| c.solve_time_s))
+    /// The cycles on the move: all but the start (cycle 0).
+    fn moving(&self) -> impl Iterator<Item = &Cycle> {
+        self.cycles.iter().skip(1)
     }
 
-    /// Median planning time of a cycle, s.
+    /// Planning time of the start (cycle 0: cold, to convergence, no deadline), s.
+    pub fn start_time(&self) -> f64 {
+        self.cycles.first().map_or(f64::NAN, |c| c.solve_time_s)
+    }
+
+    /// The planning times of the cycles on the move, sorted.
+    fn sorted_times(&self) -> Vec<f64> {
+        sorted(self.moving().map(|c| c.solve_time_s))
+    }
+
+    /// Median planning time of a cycle on the move, s.
     pub fn cycle_time_median(&self) -> f64 {
         median(&self.sorted_times())
     }
 
-    /// Medians over the cycles of the SQP's time, the check's and the rest of the planning
+    /// Medians over the cycles on the move of the SQP's time, the check's and the rest of the planning
     /// time (building the window, the plan, its metrics, the obstacles), s.
     pub fn cycle_time_split_median(&self) -> [f64; 3] {
         let rest = self
-            .cycles
-            .iter()
+            .moving()
             .map(|c| c.solve_time_s - c.sqp_time_s - c.check_time_s);
         [
-            median(&sorted(self.cycles.iter().map(|c| c.sqp_time_s))),
-            median(&sorted(self.cycles.iter().map(|c| c.check_time_s))),
+            median(&sorted(self.moving().map(|c| c.sqp_time_s))),
+            median(&sorted(self.moving().map(|c| c.check_time_s))),
             median(&sorted(rest)),
         ]
     }
 
-    /// 99th percentile (nearest rank: the smallest time at least 99 % of the cycles do not
-    /// exceed), s.
+    /// 99th percentile over the cycles on the move (nearest rank: the smallest time that at
+    /// least 99 % of them do not exceed), s.
     pub fn cycle_time_p99(&self) -> f64 {
         let t = self.sorted_times();
         if t.is_empty() {
@@ -252,7 +265,7 @@ impl Drive {
         t[rank - 1]
     }
 
-    /// Longest planning time of a cycle, s.
+    /// Longest planning time of a cycle on the move, s.
     pub fn cycle_time_max(&self) -> f64 {
         self.sorted_times().last().copied().unwrap_or(f64::NAN)
     }
@@ -325,18 +338,23 @@ pub fn drive(problem: &Problem, settings: &DriveSettings) -> Result<Drive> {
     let n = problem.n;
     let nz = problem.vehicle.state_dim();
     let step = settings.step_intervals(ds);
-    let mut planner = Planner::new(
-        problem.clone(),
-        PlannerSettings {
-            window: settings.window,
-            rti: settings.rti,
-            sqp: crate::sqp::Settings {
-                max_time: settings.max_time,
-                ..Default::default()
-            },
+    // The start (cycle 0, the vehicle still standing) is planned to convergence with no
+    // deadline; the cycles on the move then get the deadline and RTI.
+    let on_the_move = PlannerSettings {
+        window: settings.window,
+        rti: settings.rti,
+        sqp: crate::sqp::Settings {
+            max_time: settings.max_time,
             ..Default::default()
         },
-    )?;
+        ..Default::default()
+    };
+    let start = PlannerSettings {
+        rti: false,
+        sqp: crate::sqp::Settings::default(),
+        ..on_the_move.clone()
+    };
+    let mut planner = Planner::new(problem.clone(), start)?;
     let extents = obstacle_extents(problem);
     let reach = problem.vehicle.overall_length();
     let mut truth = Truth::at_station(line, &truth_vehicle, problem.s0, &problem.z0)?;
@@ -400,7 +418,10 @@ pub fn drive(problem: &Problem, settings: &DriveSettings) -> Result<Drive> {
                 kappas: o.solution.kappas.clone(),
             });
         }
-        let late = settings.max_time.is_some_and(|t| solve_time_s > t);
+        let late = idx > 0 && settings.max_time.is_some_and(|t| solve_time_s > t);
+        if idx == 0 {
+            planner.set_settings(on_the_move.clone())?;
+        }
         cycles.push(Cycle {
             index: cycles.len(),
             s,
@@ -439,8 +460,7 @@ pub fn drive(problem: &Problem, settings: &DriveSettings) -> Result<Drive> {
         }
         for i in 0..count {
             let k = plan.kappas[offset + i];
-            let row = truth.sample(line, problem.s(idx + i), k)?;
-            rows.push(row);
+            rows.push(truth.sample(line, problem.s(idx + i), k));
             if let Err(e) = truth.drive_to(line, k, problem.s(idx + i + 1)) {
                 stopped = Some(e.to_string());
                 break;
@@ -458,7 +478,7 @@ pub fn drive(problem: &Problem, settings: &DriveSettings) -> Result<Drive> {
     }
     let last_kappa = rows.last().map_or(problem.kappa0, |r| r.kappa);
     if stopped.is_none() || rows.len() == idx {
-        rows.push(truth.sample(line, problem.s(idx), last_kappa)?);
+        rows.push(truth.sample(line, problem.s(idx), last_kappa));
     }
     let mut truth_problem = problem.clone();
     truth_problem.vehicle = truth_vehicle;

@@ -154,13 +154,15 @@ pub struct DriveReport {
     pub stopped: Option<String>,
     /// Number of cycles.
     pub cycles: usize,
-    /// Median planning time of a cycle, s.
+    /// Planning time of the start (cycle 0: cold, no deadline), s.
+    pub start_time_s: f64,
+    /// Median planning time of a cycle on the move (cycles 1..), s.
     pub cycle_time_median_s: f64,
-    /// 99th percentile (nearest rank), s.
+    /// 99th percentile (nearest rank) over the cycles on the move, s.
     pub cycle_time_p99_s: f64,
-    /// Longest, s.
+    /// Longest planning time of a cycle on the move, s.
     pub cycle_time_max_s: f64,
-    /// Medians over the cycles of where the planning time went, s.
+    /// Medians over the cycles on the move of where the planning time went, s.
     pub cycle_time_split_median_s: CycleTimeSplit,
     /// Cycles whose plan was not used or that exceeded `max_time`.
     pub deadline_misses: usize,
@@ -194,6 +196,7 @@ impl DriveReport {
             completed: drive.stopped.is_none(),
             stopped: drive.stopped.clone(),
             cycles: drive.cycles.len(),
+            start_time_s: drive.start_time(),
             cycle_time_median_s: drive.cycle_time_median(),
             cycle_time_p99_s: drive.cycle_time_p99(),
             cycle_time_max_s: drive.cycle_time_max(),

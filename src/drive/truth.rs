@@ -269,7 +269,7 @@ impl Truth {
     /// station just reached), the input `kappa` applied from here, the road-aligned state at
     /// unit 1's foot point, every unit's pose and its axle's lateral offset at its own foot
     /// point.
-    pub fn sample(&self, line: &ReferenceLine, s: f64, kappa: f64) -> Result<PlanSample> {
+    pub fn sample(&self, line: &ReferenceLine, s: f64, kappa: f64) -> PlanSample {
         let units = self.vehicle.units();
         let poses = self.poses();
         let mut z = [0.0; MAX_NZ];
@@ -289,14 +289,14 @@ impl Truth {
         for j in units..MAX_UNITS {
             axle_e_y[j] = axle_e_y[units - 1];
         }
-        Ok(PlanSample {
+        PlanSample {
             s,
             kappa,
             z,
             poses,
             axle_e_y,
             units,
-        })
+        }
     }
 }
 
