@@ -1,5 +1,6 @@
 //! `tractrix check SCENARIO PLAN.csv`.
 
+use super::drive::{DRIVEN_FILE, TRUTH_SCENARIO_FILE};
 use super::plan::{PLAN_FILE, RESOLVED_SCENARIO_FILE, SCENARIO_FILE, VIOLATING_PLAN_FILE};
 use super::ScenarioArgs;
 use anyhow::{anyhow, bail, Context, Result};
@@ -12,7 +13,8 @@ use tractrix::scenario::check_plan_text;
 pub struct CheckArgs {
     /// `SCENARIO.toml PLAN.csv`, or just `PLAN.csv` with `--builtin`, or the output
     /// directory of `tractrix plan` (its scenario.resolved.toml or scenario.toml and its
-    /// path.csv or violating_path.csv).
+    /// path.csv or violating_path.csv) or of `tractrix drive` (its truth.toml and
+    /// driven.csv).
     #[arg(num_args = 1..=2, required = true)]
     pub files: Vec<PathBuf>,
     /// A built-in scenario instead of a file.
@@ -29,9 +31,13 @@ fn say(line: &str) {
 }
 
 /// The scenario and plan files of a plan directory: the resolved scenario when there is one
-/// (a map source, checked without the map), the valid plan before the violating one.
+/// (a map source, checked without the map), the valid plan before the violating one; for
+/// the directory of `tractrix drive`, the driven motion with the truth vehicle.
 fn plan_directory(dir: &Path) -> Result<(PathBuf, PathBuf)> {
     let first = |names: &[&str]| names.iter().map(|n| dir.join(n)).find(|p| p.is_file());
+    if let (Some(sc), Some(plan)) = (first(&[TRUTH_SCENARIO_FILE]), first(&[DRIVEN_FILE])) {
+        return Ok((sc, plan));
+    }
     let scenario = first(&[RESOLVED_SCENARIO_FILE, SCENARIO_FILE]).ok_or_else(|| {
         anyhow!(
             "{}: no {SCENARIO_FILE} in this directory (written by `tractrix plan --out DIR`)",
