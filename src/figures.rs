@@ -685,8 +685,8 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
 }
 
 /// `cycles.svg` of `tractrix drive`: each cycle's planning time and SQP iterations against
-/// its station, the deadline when there is one, and the cycles whose plan was not used
-/// shaded.
+/// its station, the deadline when there is one, the cycles whose plan was not used shaded,
+/// and where the number of obstacles the planner knows changes.
 pub fn cycles_figure(title: &str, drive: &Drive, step: f64, max_time: Option<f64>) -> Chart {
     let s: Vec<f64> = drive.cycles.iter().map(|c| c.s).collect();
     let ms: Vec<f64> = drive.cycles.iter().map(|c| 1e3 * c.solve_time_s).collect();
@@ -708,6 +708,19 @@ pub fn cycles_figure(title: &str, drive: &Drive, step: f64, max_time: Option<f64
             drive.deadline_misses()
         ))
         .set_x_label("cycle station s along the reference line [m]");
+    if !drive.truth_problem.obstacles.is_empty() {
+        let mut known = None;
+        for c in &drive.cycles {
+            if known != Some(c.known_obstacles) {
+                known = Some(c.known_obstacles);
+                chart.add_x_marker(
+                    c.s,
+                    &format!("{} known", c.known_obstacles),
+                    Style::line(palette::DARK_GREY, 1.0).dotted(),
+                );
+            }
+        }
+    }
     let mut labelled = false;
     for c in drive.cycles.iter().filter(|c| !c.used) {
         let label = if labelled { "" } else { "plan not used" };
