@@ -83,7 +83,8 @@
 //! lateral offsets with gradients); [`ocp`] states the optimal-control problem on top of them;
 //! [`qp`] solves one convex QP behind the [`qp::QpBackend`] trait; [`sqp`] iterates those QPs
 //! to a plan; [`pipeline`] checks ([`verify`]) and measures ([`metrics`]) it; [`planner`]
-//! keeps the workspace between plans for replanning; [`scenario`] reads and writes the TOML
+//! keeps the workspace between plans for replanning, and [`drive`] closes that loop on a truth
+//! model of the vehicle (`tractrix drive`); [`scenario`] reads and writes the TOML
 //! inputs, [`output`] the `path.csv` / `report.json` outputs and [`figures`] the SVG figures.
 
 #![warn(missing_docs)]
