@@ -388,6 +388,7 @@ fn bad_drive_input_names_the_flag() {
         (&["--ds", "0"], "ds"),
         (&["--seed", "-1"], "--seed"),
         (&["--seed", "x"], "--seed"),
+        (&["--step", "1e300", "--window", "1e301"], "--step"),
         (&["--window", "1e400"], "--window"),
     ];
     let dir = tmp("bad");

@@ -55,6 +55,15 @@ pub struct DriveArgs {
     pub quiet: bool,
 }
 
+/// A distance or time for messages: plain, or scientific when huge (`--window 1e308`).
+fn num(x: f64) -> String {
+    if x.abs() < 1e6 {
+        format!("{x}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
 /// Prints a line; a closed stdout is not an error worth a panic.
 fn say(line: &str) {
     let _ = writeln!(std::io::stdout(), "{line}");
@@ -130,8 +139,8 @@ pub fn run(args: &DriveArgs) -> Result<i32> {
             subtitles: vec![
                 format!(
                     "{what}; window {} m, step {} m, noise {} m, mismatch {}, reveal {}{}",
-                    settings.window,
-                    settings.step,
+                    num(settings.window),
+                    num(settings.step),
                     settings.noise,
                     if settings.mismatch.is_empty() {
                         "none".to_string()
@@ -140,7 +149,7 @@ pub fn run(args: &DriveArgs) -> Result<i32> {
                     },
                     settings
                         .reveal
-                        .map_or("all".to_string(), |r| format!("{r} m")),
+                        .map_or("all".to_string(), |r| format!("{} m", num(r))),
                     if settings.rti { ", RTI" } else { "" }
                 ),
                 format!(
@@ -175,16 +184,23 @@ pub fn run(args: &DriveArgs) -> Result<i32> {
         .to_svg(),
     )?;
     if !args.quiet {
+        let times = if driven.cycles.len() > 1 {
+            format!(
+                "cycle time median {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+                1e3 * driven.cycle_time_median(),
+                1e3 * driven.cycle_time_p99(),
+                1e3 * driven.cycle_time_max()
+            )
+        } else {
+            "no cycle on the move (one cycle drove the whole road)".to_string()
+        };
         say(&format!(
-            "{name}: {} cycles, window {} m, step {} m, ds {} m; start {:.1} ms, cycle time median {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} deadline misses",
+            "{name}: {} cycles, window {} m, step {} m, ds {} m; start {:.1} ms, {times}; {} deadline misses",
             driven.cycles.len(),
-            settings.window,
-            settings.step,
+            num(settings.window),
+            num(settings.step),
             problem.ds,
             1e3 * driven.start_time(),
-            1e3 * driven.cycle_time_median(),
-            1e3 * driven.cycle_time_p99(),
-            1e3 * driven.cycle_time_max(),
             driven.deadline_misses()
         ));
         if let Some(why) = &driven.stopped {

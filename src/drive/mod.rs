@@ -37,7 +37,7 @@ pub use noise::PoseNoise;
 pub use report::{cycles_csv, DriveReport, CYCLES_HEADER};
 pub use truth::{Truth, TruthState};
 
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 use crate::model::State;
 use crate::ocp::{Corridor, Obstacle, Problem};
 use crate::pipeline::PlanStatus;
@@ -95,7 +95,21 @@ impl DriveSettings {
         if !(self.step.is_finite() && self.step > 0.0) {
             return Err(Error::invalid(
                 field("step"),
-                format!("must be a positive distance in metres, got {}", self.step),
+                format!(
+                    "must be a positive distance in metres, got {}",
+                    short(self.step)
+                ),
+            ));
+        }
+        let road = problem.s(problem.n) - problem.s0;
+        if self.step > road {
+            return Err(Error::invalid(
+                field("step"),
+                format!(
+                    "{} m is longer than the road planned ({} m)",
+                    short(self.step),
+                    short(road)
+                ),
             ));
         }
         let k = self.step / ds;
@@ -103,15 +117,19 @@ impl DriveSettings {
             return Err(Error::invalid(
                 field("step"),
                 format!(
-                    "{} m is not a whole number of sampling intervals (ds = {ds} m)",
-                    self.step
+                    "{} m is not a whole number of sampling intervals (ds = {} m)",
+                    short(self.step),
+                    short(ds)
                 ),
             ));
         }
         if !(self.window.is_finite() && self.window > 0.0) {
             return Err(Error::invalid(
                 field("window"),
-                format!("must be a positive distance in metres, got {}", self.window),
+                format!(
+                    "must be a positive distance in metres, got {}",
+                    short(self.window)
+                ),
             ));
         }
         let least = self.step + 2.0 * ds;
@@ -119,8 +137,11 @@ impl DriveSettings {
             return Err(Error::invalid(
                 field("window"),
                 format!(
-                    "{} m must reach at least two sampling intervals past the step ({} m + 2 x {ds} m = {least} m)",
-                    self.window, self.step
+                    "{} m must reach at least two sampling intervals past the step ({} m + 2 x {} m = {} m)",
+                    short(self.window),
+                    short(self.step),
+                    short(ds),
+                    short(least)
                 ),
             ));
         }
@@ -130,7 +151,7 @@ impl DriveSettings {
                 field("window"),
                 format!(
                     "{} m is shorter than the vehicle ({length:.2} m)",
-                    self.window
+                    short(self.window)
                 ),
             ));
         }
@@ -139,7 +160,7 @@ impl DriveSettings {
                 field("noise"),
                 format!(
                     "must be a standard deviation in [0, 1] m, got {}",
-                    self.noise
+                    short(self.noise)
                 ),
             ));
         }
