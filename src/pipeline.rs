@@ -211,6 +211,19 @@ pub fn run_in(
     start: Start,
     observer: Observer<'_>,
 ) -> Outcome {
+    check_in(problem, settings, backend, work, start, observer).measured(problem)
+}
+
+/// [`run_in`] without the metrics: the plan, checked independently and diagnosed, as an
+/// on-board replan needs it (the swept areas cost as much as the check).
+pub fn check_in(
+    problem: &Problem,
+    settings: &Settings,
+    backend: &mut dyn QpBackend,
+    work: &mut Workspace,
+    start: Start,
+    observer: Observer<'_>,
+) -> Checked {
     let started = Instant::now();
     // A check that still runs at the run's deadline is cut short: the plan is not verified.
     let deadline = settings.deadline(started);
@@ -223,42 +236,109 @@ pub fn run_in(
         ..settings.clone()
     };
     let settings = &sqp_settings;
-    let mut solution = sqp::solve_in(problem, settings, backend, work, start, started, observer);
-    let mut resolved = false;
+    let solution = sqp::solve_in(problem, settings, backend, work, start, started, observer);
+    let (solution, resolved) = resolve_undecided(
+        problem, settings, backend, work, solution, started, observer,
+    );
+    let mut checked = check_until(problem, solution, deadline);
+    checked.elastic_resolve = resolved;
+    checked
+}
+
+/// The elastic re-solve of [`run_with`] when the SQP stopped without a verdict; returns the
+/// solution to keep and whether it is the re-solve's.
+fn resolve_undecided(
+    problem: &Problem,
+    settings: &Settings,
+    backend: &mut dyn QpBackend,
+    work: &mut Workspace,
+    solution: Solution,
+    started: Instant,
+    observer: Observer<'_>,
+) -> (Solution, bool) {
     let undecided = matches!(solution.status, Status::QpFailure | Status::MaxIterations)
         && (solution.violation_max > settings.tol_violation || solution.violation_max.is_nan());
     // The re-solve shares the SQP's deadline.
     let remaining = settings
         .max_time
         .map(|t| (t - started.elapsed().as_secs_f64()).max(0.0));
-    if undecided && settings.max_penalty > ELASTIC_PENALTY && remaining != Some(0.0) {
-        let elastic = Settings {
-            penalty: settings.penalty.min(ELASTIC_PENALTY),
-            max_penalty: ELASTIC_PENALTY,
-            max_time: remaining,
-            ..settings.clone()
-        };
-        let mut second = sqp::solve_in(
-            problem,
-            &elastic,
-            backend,
-            work,
-            Start::Cold,
-            Instant::now(),
-            observer,
+    if !(undecided && settings.max_penalty > ELASTIC_PENALTY && remaining != Some(0.0)) {
+        return (solution, false);
+    }
+    let elastic = Settings {
+        penalty: settings.penalty.min(ELASTIC_PENALTY),
+        max_penalty: ELASTIC_PENALTY,
+        max_time: remaining,
+        ..settings.clone()
+    };
+    let mut second = sqp::solve_in(
+        problem,
+        &elastic,
+        backend,
+        work,
+        Start::Cold,
+        Instant::now(),
+        observer,
+    );
+    if !matches!(second.status, Status::Optimal | Status::Infeasible) {
+        return (solution, false);
+    }
+    second.iterations += solution.iterations;
+    second.qp_iterations += solution.qp_iterations;
+    second.solve_time_s += solution.solve_time_s;
+    second.timing.add(&solution.timing);
+    (second, true)
+}
+
+/// A solution, its plan and the independent check of it: an [`Outcome`] without the metrics.
+#[derive(Debug, Clone)]
+pub struct Checked {
+    /// Final status (see [`Outcome::status`]).
+    pub status: PlanStatus,
+    /// True when the independent check passed on the returned plan.
+    pub verified: bool,
+    /// SQP result.
+    pub solution: Solution,
+    /// The plan (exact rollout of the final inputs).
+    pub plan: Plan,
+    /// Independent check.
+    pub check: CheckReport,
+    /// Non-empty when the status is not `optimal`.
+    pub diagnosis: Vec<Diagnosis>,
+    /// True when the result comes from the capped-penalty elastic re-solve of [`run_with`].
+    pub elastic_resolve: bool,
+    /// Wall time of the independent check, s.
+    pub verify_time_s: f64,
+}
+
+impl Checked {
+    /// True for a plan to use: optimal, and the independent check agrees.
+    pub fn is_verified_optimum(&self) -> bool {
+        self.status == PlanStatus::Optimal && self.verified
+    }
+
+    /// The outcome with the plan's metrics and the treatment of the obstacles.
+    pub fn measured(self, problem: &Problem) -> Outcome {
+        let metrics = metrics::compute(
+            &problem.road,
+            &problem.vehicle,
+            &problem.obstacles,
+            &self.plan,
         );
-        if matches!(second.status, Status::Optimal | Status::Infeasible) {
-            second.iterations += solution.iterations;
-            second.qp_iterations += solution.qp_iterations;
-            second.solve_time_s += solution.solve_time_s;
-            second.timing.add(&solution.timing);
-            solution = second;
-            resolved = true;
+        Outcome {
+            status: self.status,
+            verified: self.verified,
+            obstacles: Corridor::new(problem).obstacles.clone(),
+            point_spacing: problem.point_spacing(),
+            solution: self.solution,
+            plan: self.plan,
+            metrics,
+            check: self.check,
+            diagnosis: self.diagnosis,
+            elastic_resolve: self.elastic_resolve,
+            verify_time_s: self.verify_time_s,
         }
     }
-    let mut outcome = finish_until(problem, solution, deadline);
-    outcome.elastic_resolve = resolved;
-    outcome
 }
 
 /// Turns an SQP solution into a checked, measured outcome.
@@ -269,6 +349,12 @@ pub fn finish(problem: &Problem, solution: Solution) -> Outcome {
 /// [`finish`] whose independent check stops at `deadline`: an SQP optimum whose check did
 /// not finish is `time_limit`, not verified.
 pub fn finish_until(problem: &Problem, solution: Solution, deadline: Option<Instant>) -> Outcome {
+    check_until(problem, solution, deadline).measured(problem)
+}
+
+/// The plan of an SQP solution, checked independently (the check stops at `deadline`) and
+/// diagnosed when it is not a verified optimum.
+pub fn check_until(problem: &Problem, solution: Solution, deadline: Option<Instant>) -> Checked {
     let started = Instant::now();
     let plan = Plan::new(
         &problem.road.line,
@@ -280,7 +366,6 @@ pub fn finish_until(problem: &Problem, solution: Solution, deadline: Option<Inst
     );
     let check = verify::check_problem_until(problem, &plan, deadline);
     let verify_time_s = started.elapsed().as_secs_f64();
-    let metrics = metrics::compute(&problem.road, &problem.vehicle, &problem.obstacles, &plan);
     let verified = check.ok;
     let status = match solution.status {
         Status::Optimal if verified => PlanStatus::Optimal,
@@ -288,19 +373,15 @@ pub fn finish_until(problem: &Problem, solution: Solution, deadline: Option<Inst
         Status::Optimal => PlanStatus::VerificationFailed,
         other => PlanStatus::from_sqp(other),
     };
-    let corridor = Corridor::new(problem);
     let mut diagnosis = Vec::new();
     if status != PlanStatus::Optimal {
         diagnosis = diagnose(problem, &solution, &check);
     }
-    Outcome {
+    Checked {
         status,
         verified,
-        obstacles: corridor.obstacles.clone(),
-        point_spacing: problem.point_spacing(),
         solution,
         plan,
-        metrics,
         check,
         diagnosis,
         elastic_resolve: false,

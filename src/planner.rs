@@ -6,7 +6,7 @@
 
 use crate::error::{short, Error, Result};
 use crate::ocp::{Obstacle, Problem};
-use crate::pipeline::{self, Outcome};
+use crate::pipeline::{self, Checked, Outcome};
 use crate::qp::{QpBackend, QpChoice};
 use crate::sqp::{self, clamp_step, Settings, Start, Workspace};
 use std::time::Instant;
@@ -120,11 +120,12 @@ impl Planner {
         Ok(())
     }
 
-    /// Plans the whole problem from its start state, cold.
+    /// Plans the whole problem from its start state, cold, and measures the plan.
     pub fn plan(&mut self) -> Outcome {
         let problem = self.problem.clone();
         let settings = self.settings.sqp.clone();
         self.solve(&problem, Start::Cold, &settings, false)
+            .measured(&problem)
     }
 
     /// The problem a [`Planner::replan`] from station `s` solves: the window of
@@ -164,7 +165,10 @@ impl Planner {
 
     /// Plans the window from station `s` (see [`Planner::window`]), warm-started from the
     /// last plan shifted to `s`; with [`PlannerSettings::rti`] one SQP iteration from it.
-    pub fn replan(&mut self, s: f64, state: &[f64], kappa: f64) -> Result<Outcome> {
+    /// The plan is checked independently (use it when [`Checked::verified`]) but not
+    /// measured: the swept areas cost as much as the check and are not needed on board
+    /// ([`Checked::measured`] adds them).
+    pub fn replan(&mut self, s: f64, state: &[f64], kappa: f64) -> Result<Checked> {
         let window = self.window(s, state, kappa)?;
         let settings = self.settings.sqp.clone();
         Ok(match &self.last {
@@ -184,7 +188,7 @@ impl Planner {
         start: Start,
         settings: &Settings,
         rti: bool,
-    ) -> Outcome {
+    ) -> Checked {
         let outcome = if rti {
             // One real-time iteration is verified as it is: the elastic re-solve of an
             // undecided run would be a full solve.
@@ -202,9 +206,9 @@ impl Planner {
                 started,
                 &mut |_| {},
             );
-            pipeline::finish_until(problem, solution, settings.deadline(started))
+            pipeline::check_until(problem, solution, settings.deadline(started))
         } else {
-            pipeline::run_in(
+            pipeline::check_in(
                 problem,
                 settings,
                 self.backend.as_mut(),
