@@ -53,8 +53,20 @@ pub const POSE_TOLERANCE: f64 = 1e-6;
 pub const HEADING_TOLERANCE: f64 = 1e-6;
 /// Tolerance on the input limits (round-off only).
 pub const INPUT_TOLERANCE: f64 = 1e-12;
+/// Largest step of the RK4 integration of the towed units' headings, m driven: its error,
+/// about `(h / L)^4` per metre on a link of length `L`, is then some 1e-10 m even on a 1.6 m
+/// dolly, four orders below [`POSE_TOLERANCE`].
+pub const RK4_STEP: f64 = 0.005;
+/// Width to which the crossing of the next sample's road normal is located, m.
+const CROSSING_TOLERANCE: f64 = 1e-12;
+
+/// RK4 steps over a drive of length `l`: at most [`RK4_STEP`] each, at least 4.
+fn rk4_steps(l: f64) -> usize {
+    ((l.abs() / RK4_STEP).ceil() as usize).clamp(4, 100_000)
+}
+
 /// Largest spacing of the samples along a rectangle edge for the road-edge test, m.
-pub const EDGE_SPACING: f64 = 0.25;
+pub const EDGE_SPACING: f64 = 1.0;
 /// How often a stretch between two instants may be halved before a constraint that could
 /// not be proved to hold over it is reported.
 pub const MAX_BISECTIONS: u32 = 10;
@@ -424,7 +436,7 @@ fn check_until(
         }
         let k = samples[i].kappa;
         let l = ctx.drive_to_normal(&car, k, samples[i + 1].s, ds);
-        let next = car.drive(vehicle, k, l, 200);
+        let next = car.drive(vehicle, k, l, rk4_steps(l));
         let row = &samples[i + 1];
         compare_row(&mut rep, &ctx, &next, row);
         let inst_b = ctx.instant(&mut rep, row.s, &row.poses, false);
@@ -707,8 +719,12 @@ impl<'a> Ctx<'a> {
         while g(hi) < 0.0 && hi < 1e3 {
             hi *= 2.0;
         }
-        for _ in 0..100 {
+        // To a picometre: far below POSE_TOLERANCE, and 40-odd halvings instead of 100.
+        while hi - lo > CROSSING_TOLERANCE {
             let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
             if g(mid) < 0.0 {
                 lo = mid;
             } else {
@@ -903,8 +919,7 @@ impl<'a> Ctx<'a> {
         }
         self.budget.set(self.budget.get().saturating_sub(1));
         let lm = 0.5 * (la + lb);
-        let steps = ((200.0 * lm / seg.l_total.max(1e-12)).ceil() as usize).clamp(4, 200);
-        let mid = seg.car.drive(self.vehicle, seg.kappa, lm, steps);
+        let mid = seg.car.drive(self.vehicle, seg.kappa, lm, rk4_steps(lm));
         let m = self.instant(rep, s_at(lm), &mid.poses(self.vehicle), true);
         self.certify(rep, seg, (la, a), (lm, &m), depth + 1, Some(&open));
         self.certify(rep, seg, (lm, &m), (lb, b), depth + 1, Some(&open));
@@ -1109,16 +1124,16 @@ impl<'a> Ctx<'a> {
         let v = self.vehicle;
         let (car, s) = match stretches.get(j) {
             Some(seg) => {
-                let steps = ((200.0 * l / seg.l_total.max(1e-12)).ceil() as usize).clamp(4, 200);
                 let s = seg.s0 + seg.ds * l / seg.l_total.max(1e-12);
-                (seg.car.drive(v, seg.kappa, l, steps), s)
+                (seg.car.drive(v, seg.kappa, l, rk4_steps(l)), s)
             }
             None => {
                 let Some(seg) = stretches.last() else {
                     return (f64::INFINITY, None, None);
                 };
                 (
-                    seg.car.drive(v, seg.kappa, seg.l_total, 200),
+                    seg.car
+                        .drive(v, seg.kappa, seg.l_total, rk4_steps(seg.l_total)),
                     seg.s0 + seg.ds,
                 )
             }
