@@ -23,9 +23,9 @@
 //! has the deadline `max_time` and, with RTI, one SQP iteration. A cycle is a **deadline
 //! miss** when its plan is not used, or when it is on the move, a deadline is set and its
 //! planning time exceeds it. The planning time is the wall time of handing the planner the
-//! known obstacles and of `replan` (including the outcome the library builds: the
-//! independent check and the metrics of the plan), not the simulation. The cycle-time
-//! statistics are over the cycles on the move; the start's time is reported apart.
+//! known obstacles and of `replan` (including the independent check of the plan), not the
+//! simulation. The cycle-time statistics are over the cycles on the move; the start's time
+//! is reported apart.
 
 pub mod mismatch;
 pub mod noise;
@@ -262,8 +262,8 @@ impl Drive {
         median(&self.sorted_times())
     }
 
-    /// Medians over the cycles on the move of the SQP's time, the check's and the rest of the planning
-    /// time (building the window, the plan, its metrics, the obstacles), s.
+    /// Medians over the cycles on the move of the SQP's time, the check's and the rest of the
+    /// planning time (building the window problem and the plan rows, the obstacles), s.
     pub fn cycle_time_split_median(&self) -> [f64; 3] {
         let rest = self
             .moving()

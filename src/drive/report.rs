@@ -2,12 +2,12 @@
 //! plus the loop's figures) and the outcome of the driven motion that the plan figures draw.
 
 use super::{Drive, DriveSettings};
-use crate::ocp::{Corridor, Evaluation, Evaluator};
+use crate::ocp::{Evaluation, Evaluator};
 use crate::output::Report;
-use crate::pipeline::{self, Outcome, PlanStatus};
+use crate::pipeline::{self, Checked, Outcome, PlanStatus};
 use crate::scenario::VehicleSpec;
 use crate::sqp::{Solution, Status, Timing};
-use crate::{metrics, verify};
+use crate::verify;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -64,7 +64,6 @@ impl Drive {
         let started = Instant::now();
         let check = verify::check_problem(problem, plan);
         let verify_time_s = started.elapsed().as_secs_f64();
-        let metrics = metrics::compute(&problem.road, &problem.vehicle, &problem.obstacles, plan);
         let kappas = plan.inputs();
         let mut ev = Evaluation::default();
         let complete = self.stopped.is_none() && kappas.len() == problem.n;
@@ -101,19 +100,17 @@ impl Drive {
         } else {
             pipeline::diagnose(problem, &solution, &check)
         };
-        Some(Outcome {
+        let checked = Checked {
             status,
             verified: check.ok,
             solution,
             plan: plan.clone(),
-            metrics,
             check,
             diagnosis,
-            obstacles: Corridor::new(problem).obstacles,
-            point_spacing: problem.point_spacing(),
             elastic_resolve: false,
             verify_time_s,
-        })
+        };
+        Some(checked.measured(problem))
     }
 }
 
@@ -124,8 +121,7 @@ pub struct CycleTimeSplit {
     pub sqp: f64,
     /// The independent check of the plan.
     pub check: f64,
-    /// The rest: building the window problem, the plan rows, its metrics and corridor, the
-    /// obstacles.
+    /// The rest: building the window problem and the plan rows, the obstacles.
     pub rest: f64,
 }
 
