@@ -1,8 +1,8 @@
 //! The stage-wise Riccati interior-point backend against Clarabel (which sees the same QP
 //! written out as one sparse problem): on every QP the planner builds for several whole plans
 //! — wide roads, a tight junction, obstacles, an infeasible road — on random stage QPs of every
-//! state dimension the backend is built for, and on QPs it must refuse. (Whole plans with
-//! either backend are compared in `speed_regression.rs`.)
+//! state dimension the backend is built for, on degenerate ones, and on QPs it must refuse.
+//! (Whole plans with either backend are compared in `speed_regression.rs`.)
 
 use proptest::prelude::*;
 use tractrix::ocp::Objective;
@@ -296,6 +296,25 @@ fn random_qp(n: usize, nz: usize, epigraph: bool, rows: usize, r: &[f64]) -> Sta
     qp
 }
 
+/// Solves `qp` with both backends: `None` when Clarabel does not solve it, else whether the
+/// Riccati backend solves it too, to a usable status and Clarabel's optimal value.
+fn riccati_vs_clarabel(qp: &StageQp) -> Option<Result<(), String>> {
+    let (mut a, mut b) = (StageSolution::default(), StageSolution::default());
+    if tight_clarabel().solve(qp, &mut a, None) != QpStatus::Solved {
+        return None;
+    }
+    let mut riccati = tight_riccati();
+    let sr = riccati.solve(qp, &mut b, None);
+    let (oa, ob) = (qp.objective(&a), qp.objective(&b));
+    Some(if !sr.is_usable() {
+        Err(format!("{sr:?} ({:?})", riccati.last_failure()))
+    } else if (oa - ob).abs() > 1e-7 * (1.0 + oa.abs()) {
+        Err(format!("{sr:?}: {oa} vs {ob}"))
+    } else {
+        Ok(())
+    })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
@@ -311,15 +330,131 @@ proptest! {
     ) {
         let qp = random_qp(n, nz, epigraph, rows, &r);
         prop_assert!(qp.check().is_ok());
-        let (mut a, mut b) = (StageSolution::default(), StageSolution::default());
-        let sc = tight_clarabel().solve(&qp, &mut a, None);
-        prop_assume!(sc == QpStatus::Solved);
-        let mut riccati = tight_riccati();
-        let sr = riccati.solve(&qp, &mut b, None);
-        prop_assert!(sr.is_usable(), "{sr:?} ({:?})", riccati.last_failure());
-        let (oa, ob) = (qp.objective(&a), qp.objective(&b));
-        prop_assert!((oa - ob).abs() <= 1e-7 * (1.0 + oa.abs()), "{oa} vs {ob}");
+        match riccati_vs_clarabel(&qp) {
+            None => return Err(TestCaseError::reject("Clarabel does not solve it")),
+            Some(result) => result.map_err(TestCaseError::fail)?,
+        }
     }
+}
+
+/// Asserts that Clarabel solves `qp` and the Riccati backend agrees (`riccati_vs_clarabel`).
+fn assert_matches_clarabel(what: &str, qp: &StageQp) {
+    assert!(qp.check().is_ok(), "{what}");
+    let result =
+        riccati_vs_clarabel(qp).unwrap_or_else(|| panic!("{what}: Clarabel does not solve it"));
+    assert_eq!(result, Ok(()), "{what}");
+}
+
+/// `random_qp`'s numbers: zero but for the given ones.
+fn sparse(nonzero: &[(usize, f64)]) -> Vec<f64> {
+    let mut r = vec![0.0; 64];
+    for &(k, v) in nonzero {
+        r[k] = v;
+    }
+    r
+}
+
+/// Degenerate stage QPs, on which the Riccati backend agrees with Clarabel:
+/// - every number `random_qp` draws zero: no cost but the inputs' own curvature, dynamics
+///   the identity with no input column, rows with zero gradients and right-hand sides;
+/// - nearly so, the QPs `random_stage_qps_match_clarabel` and a search over sparse numbers
+///   found: their costs `2 c c'` have rank one with zeros in `c`, and the Cholesky pivots of
+///   the directions without curvature came out as round-off of 1e-32 to 1e-47 of their
+///   diagonals. Taken for curvature, they put entries of 1e7 into the factor of the terminal
+///   value function, pinning a direction the QP leaves free; the first QP (no rows) then
+///   stalled at a scaled dual residual of 0.405 and failed after 100 iterations, the other
+///   two stopped `AlmostSolved` 2e-4 above the optimum.
+#[test]
+fn degenerate_stage_qps_match_clarabel() {
+    for n in [2, 4, 7] {
+        for nz in 2..=6 {
+            for rows in [0, 1, 3] {
+                let what = format!("all zero, n {n}, nz {nz}, {rows} rows per stage");
+                assert_matches_clarabel(&what, &random_qp(n, nz, false, rows, &[0.0]));
+            }
+        }
+    }
+    let proptest_failure = sparse(&[
+        (41, -0.53373513310758),
+        (52, 0.5123023417163683),
+        (53, -0.02187678946689181),
+        (55, 0.03253596905284973),
+        (56, 0.4909624037513916),
+        (57, 0.8326194429560265),
+        (63, -0.40512296051498137),
+    ]);
+    assert_matches_clarabel(
+        "the proptest failure (no rows)",
+        &random_qp(4, 6, false, 0, &proptest_failure),
+    );
+    let one_row = sparse(&[
+        (2, 0.24668892285986277),
+        (4, -0.6846733069430719),
+        (27, -0.05794244297424167),
+        (28, -0.7087208679184436),
+        (29, 0.2608072972137032),
+        (30, -0.03276005084715061),
+        (35, -0.9646322892818333),
+        (54, -0.9775215828053512),
+        (59, 0.20225119313142104),
+        (61, -0.6871875210690823),
+    ]);
+    assert_matches_clarabel(
+        "sparse, one row per stage",
+        &random_qp(6, 5, false, 1, &one_row),
+    );
+    let three_rows = sparse(&[
+        (4, 0.4730448537908212),
+        (19, 0.4322128863668029),
+        (21, 0.9950307109541925),
+        (26, -0.3206202607154618),
+        (36, 0.5953304584935011),
+        (38, -0.3069705484471301),
+        (49, 0.8961551161510153),
+        (50, -0.604808663079355),
+        (61, -0.1073897457367019),
+    ]);
+    assert_matches_clarabel(
+        "sparse, three rows per stage",
+        &random_qp(7, 6, false, 3, &three_rows),
+    );
+}
+
+/// Stage QPs on which Mehrotra's predictor-corrector with Gondzio's correctors cycles (found
+/// by `random_stage_qps_match_clarabel` and a search over its distribution, once in 2000 QPs;
+/// numbers rounded and zeroed while the cycle persisted): the costs `2 c c'` of rank one
+/// leave the QP nearly flat across a box of bounds or rows, and the iterates jump between its
+/// sides with the gap stuck at 1e-1 until the iteration limit. The backend retries such a
+/// solve with careful steps and agrees with Clarabel.
+#[test]
+fn cycling_stage_qps_match_clarabel() {
+    let box_of_bounds = [
+        -1.0, -1.0, -1.0, 1.0, 0.0, 0.0, -1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0,
+        0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0,
+        0.0, 0.0, 0.0, -1.0, -1.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, -1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0,
+    ];
+    assert_matches_clarabel(
+        "input bounds only",
+        &random_qp(4, 5, false, 0, &box_of_bounds),
+    );
+    let one_row = [
+        0.0, -0.9, -0.9, 0.0, 0.0, -0.5, -0.4, 0.0, -0.2, 0.9, -0.9, -0.3, -0.2, 0.1, -0.9, -0.4,
+        0.0, 0.0, 0.0, -0.9, 0.0, -0.6, 0.0, -0.9, 0.6, 0.0, 0.0, -0.6, 1.0, 0.0, 0.0, 0.0, 0.0,
+        -0.3, 0.0, -0.2, 0.7, 0.9, 0.0, -0.8, -0.5, 0.0, -0.7, 0.0, 0.0, -0.5, 0.5, 0.7, 0.9, 0.0,
+        0.2, 0.1, 0.0, 0.0, 0.9, 0.7, 0.0, 0.0, 0.0, -0.8, 0.0, 0.8, -0.4, -0.7,
+    ];
+    assert_matches_clarabel("one row per stage", &random_qp(5, 4, false, 1, &one_row));
+    let epigraph = [
+        0.0, 0.0, 0.0, 0.0, 0.0, -0.66, 0.92, 0.66, 0.71, 0.0, -0.29, 0.86, 0.0, 0.53, -0.67, 0.0,
+        0.22, -0.48, 0.0, -0.74, 0.0, 0.0, 0.0, -0.63, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        0.65, 0.0, -0.38, -0.7, 0.0, 0.0, 0.0, -0.97, 0.0, 0.0, -0.64, -0.58, -0.77, -0.94, -0.77,
+        -0.59, 0.94, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+    ];
+    assert_matches_clarabel(
+        "epigraph rows, one per stage",
+        &random_qp(3, 2, true, 1, &epigraph),
+    );
 }
 
 /// Warm starts (the default) and cold starts reach the same solutions on every QP of three

@@ -39,6 +39,41 @@ const BETA_MAX: f64 = 10.0;
 /// Fraction of the distance to the boundary a step may cover.
 const STEP_FRACTION: f64 = 0.995;
 
+/// A step no longer than this stalls the iteration.
+const MIN_STEP: f64 = 1e-12;
+
+/// In [`Stepping::Careful`], a corrector step that leaves more than this multiple of the
+/// complementarity the predictor step would leave is replaced by the centred affine direction
+/// ([`Rhs::Centring`]): HPIPM's conditional predictor-corrector. Mehrotra's second-order term
+/// `ds_aff dz_aff` assumes the predictor's full step; when that step is short, the term is many
+/// times the complementarity and the corrector overshoots.
+const CORRECTOR_LIMIT: f64 = 2.0;
+
+/// In [`Stepping::Careful`], a step is shortened (by [`BACKTRACK`]) until every
+/// complementarity product is at least this fraction of their mean, or of the current
+/// iterate's ratio if that is lower: the wide neighbourhood of the central path of long-step
+/// methods.
+const NEIGHBOURHOOD: f64 = 1e-3;
+
+/// See [`NEIGHBOURHOOD`].
+const BACKTRACK: f64 = 0.8;
+
+/// How [`Kernel::iterate`] steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Stepping {
+    /// Mehrotra's predictor-corrector with Gondzio's centrality correctors, each step
+    /// [`STEP_FRACTION`] of the way to the boundary.
+    Fast,
+    /// For a QP on which `Fast` failed: the corrector only when it does not overshoot
+    /// ([`CORRECTOR_LIMIT`]), no centrality correctors, and steps that keep the iterate near
+    /// the central path ([`NEIGHBOURHOOD`]). `Fast` can cycle on QPs that are nearly flat
+    /// across a box of bounds (random stage QPs of rank-one costs): an aggressive step leaves
+    /// one pair at 1e-3 of the mean complementarity, the next predictor is blocked by it at 5 %
+    /// of its length, the step that follows jumps to the far side of the box at twice the
+    /// complementarity, and so on, the gap stuck at 1e-1 until the iteration limit.
+    Careful,
+}
+
 /// Which right-hand side a Newton solve uses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Rhs {
@@ -46,6 +81,9 @@ enum Rhs {
     Affine,
     /// `rc = s z + ds_aff dz_aff - target`: Mehrotra's corrector.
     Corrector(f64),
+    /// `rc = s z - target`: the centred affine direction, without Mehrotra's second-order
+    /// term ([`CORRECTOR_LIMIT`]).
+    Centring(f64),
     /// The stationarity error of the last step only (iterative refinement).
     Refine,
     /// Only the complementarity targets in `gc_*`: a centrality correction (Gondzio).
@@ -55,7 +93,7 @@ enum Rhs {
 impl Rhs {
     /// Whether the residuals enter the right-hand side (else only targets or errors do).
     fn with_residuals(self) -> bool {
-        matches!(self, Rhs::Affine | Rhs::Corrector(_))
+        matches!(self, Rhs::Affine | Rhs::Corrector(_) | Rhs::Centring(_))
     }
 }
 
@@ -313,9 +351,23 @@ fn p_mul<const NX: usize>(l: &[[f64; NX]; NX], v: &[f64; NX]) -> [f64; NX] {
     out
 }
 
+/// A Cholesky pivot below this fraction of its diagonal entry is round-off: a direction
+/// without curvature (see [`psd_cholesky`]).
+const ZERO_PIVOT: f64 = 1e-20;
+
 /// In-place lower Cholesky factor of a positive semidefinite matrix (lower triangle read). A
-/// pivot that round-off drove to zero or below marks a direction without curvature, whose
-/// column is left zero.
+/// pivot that round-off drove to zero or below, or left below [`ZERO_PIVOT`] of its diagonal
+/// entry, marks a direction without curvature, whose column is left zero.
+///
+/// The column below a pivot is divided by the pivot's root. Where the pivot is zero in exact
+/// arithmetic, so is that column, and both are computed as round-off: of order `eps` relative
+/// to the diagonal for the column, but with no floor for the pivot (1e-32 and 1e-47 of their
+/// diagonals in a rank-one terminal cost, and in the QPs of 3- and 4-unit chains). Dividing
+/// the one by the root of the other put entries of 1e7 into the factor of a Hessian of norm 1:
+/// the value function had a curvature of 1e15 along a direction the QP leaves free, and the
+/// Newton steps never moved along it. Below a pivot of at least `ZERO_PIVOT` of its diagonal,
+/// round-off gives entries whose squares are at most `eps^2 / ZERO_PIVOT` (5e-12) of their
+/// rows' diagonals.
 #[inline]
 fn psd_cholesky<const D: usize>(m: &mut [[f64; D]; D]) {
     for j in 0..D {
@@ -323,7 +375,7 @@ fn psd_cholesky<const D: usize>(m: &mut [[f64; D]; D]) {
         for k in 0..j {
             dj -= m[j][k] * m[j][k];
         }
-        if dj.is_nan() || dj <= 1e-300 {
+        if dj.is_nan() || dj <= 1e-300 || dj <= ZERO_PIVOT * m[j][j] {
             for row in m.iter_mut().skip(j) {
                 row[j] = 0.0;
             }
@@ -674,23 +726,38 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
 
     /// One predictor-corrector iteration, the complementarity target no lower than `floor`
     /// on average, with one refinement step when `refine`.
-    pub fn iterate(&mut self, qp: &StageQp, refine: bool, floor: f64) -> Result<Progress, Fault> {
+    pub fn iterate(
+        &mut self,
+        qp: &StageQp,
+        refine: bool,
+        floor: f64,
+        stepping: Stepping,
+    ) -> Result<Progress, Fault> {
         let bl = Blocks::<NZ>::of(qp);
         self.weights(qp);
         self.backward(qp, &bl, Rhs::Affine, true)?;
-        let roll = self.forward(qp, &bl, Rhs::Affine)?;
-        let mu = roll.mean_after(0.0);
-        let a_aff = roll.alpha.min(1.0);
+        let predictor = self.forward(qp, &bl, Rhs::Affine)?;
+        let mu = predictor.mean_after(0.0);
+        let a_aff = predictor.alpha.min(1.0);
+        let mu_aff = predictor.mean_after(a_aff);
         let sigma = if mu > 0.0 {
-            (roll.mean_after(a_aff) / mu).clamp(0.0, 1.0).powi(3)
+            (mu_aff / mu).clamp(0.0, 1.0).powi(3)
         } else {
             0.0
         };
-        let target = (sigma * mu).max(floor / roll.count.max(1) as f64);
+        let target = (sigma * mu).max(floor / predictor.count.max(1) as f64);
         std::mem::swap(&mut self.aff, &mut self.step);
         self.backward(qp, &bl, Rhs::Corrector(target), false)?;
         let mut roll = self.forward(qp, &bl, Rhs::Corrector(target))?;
-        for _ in 0..CENTRALITY_CORRECTORS {
+        let careful = stepping == Stepping::Careful;
+        if careful
+            && roll.mean_after((STEP_FRACTION * roll.alpha).min(1.0)) > CORRECTOR_LIMIT * mu_aff
+        {
+            self.backward(qp, &bl, Rhs::Centring(target), false)?;
+            roll = self.forward(qp, &bl, Rhs::Centring(target))?;
+        }
+        let correctors = if careful { 0 } else { CENTRALITY_CORRECTORS };
+        for _ in 0..correctors {
             if roll.alpha >= 1.0 {
                 break;
             }
@@ -721,8 +788,11 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             self.step.add(&self.corr, 1.0);
             roll.alpha = self.step_length(qp);
         }
-        let alpha = (STEP_FRACTION * roll.alpha).min(1.0);
-        if alpha.is_nan() || alpha <= 1e-12 {
+        let mut alpha = (STEP_FRACTION * roll.alpha).min(1.0);
+        if careful {
+            alpha = self.neighbourhood_step(qp, alpha);
+        }
+        if alpha.is_nan() || alpha <= MIN_STEP {
             return Ok(Progress::Stalled);
         }
         self.it.add(&self.step, alpha);
@@ -758,6 +828,48 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 0.0
             };
         }
+    }
+
+    /// The smallest complementarity product and the mean of all after a step `a` along
+    /// `self.step` (`None` without pairs).
+    fn centrality_after(&self, qp: &StageQp, a: f64) -> Option<(f64, f64)> {
+        let (it, st) = (&self.it, &self.step);
+        let (mut min, mut sum, mut count) = (f64::INFINITY, 0.0, 0usize);
+        let mut pair = |s: f64, z: f64, ds: f64, dz: f64| {
+            let p = (s + a * ds) * (z + a * dz);
+            min = min.min(p);
+            sum += p;
+            count += 1;
+        };
+        for i in 0..self.n - 1 {
+            for k in 0..4 {
+                pair(it.bs[i][k], it.bz[i][k], st.bs[i][k], st.bz[i][k]);
+            }
+        }
+        for j in 0..qp.rows.len() {
+            pair(it.rs[j], it.rz[j], st.rs[j], st.rz[j]);
+            if qp.rows.elastic[j] {
+                pair(it.sg[j], it.ez[j], st.sg[j], st.ez[j]);
+            }
+        }
+        (count > 0).then(|| (min, sum / count as f64))
+    }
+
+    /// The longest step up to `alpha` along `self.step`, shortened by [`BACKTRACK`], that
+    /// stays in the [`NEIGHBOURHOOD`] (a step below [`MIN_STEP`] ends the search).
+    fn neighbourhood_step(&self, qp: &StageQp, alpha: f64) -> f64 {
+        let Some((min, mean)) = self.centrality_after(qp, 0.0) else {
+            return alpha;
+        };
+        let gamma = NEIGHBOURHOOD.min(min / mean);
+        let mut a = alpha;
+        while a > MIN_STEP {
+            match self.centrality_after(qp, a) {
+                Some((min, mean)) if min < gamma * mean => a *= BACKTRACK,
+                _ => break,
+            }
+        }
+        a
     }
 
     /// Largest step along `self.step` that keeps every pair positive.
@@ -836,6 +948,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             let (ri, rc) = match rhs {
                 Rhs::Affine => (self.res.rri[j], s * z),
                 Rhs::Corrector(tau) => (self.res.rri[j], s * z + a.rs[j] * a.rz[j] - tau),
+                Rhs::Centring(tau) => (self.res.rri[j], s * z - tau),
                 Rhs::Refine => (0.0, 0.0),
                 Rhs::Centrality => (0.0, -self.gc_r[j]),
             };
@@ -846,6 +959,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 let rce = match rhs {
                     Rhs::Affine => sg * ez,
                     Rhs::Corrector(tau) => sg * ez + a.sg[j] * a.ez[j] - tau,
+                    Rhs::Centring(tau) => sg * ez - tau,
                     Rhs::Refine => 0.0,
                     Rhs::Centrality => -self.gc_e[j],
                 };
@@ -875,6 +989,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                         self.res.bri[i][k],
                         s[k] * z[k] + a.bs[i][k] * a.bz[i][k] - tau,
                     ),
+                    Rhs::Centring(tau) => (self.res.bri[i][k], s[k] * z[k] - tau),
                     Rhs::Refine => (0.0, 0.0),
                     Rhs::Centrality => (0.0, -self.gc_b[i][k]),
                 };

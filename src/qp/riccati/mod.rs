@@ -22,11 +22,16 @@
 //! by that weight; one step of iterative refinement on the stationarity equations removes the
 //! resulting floor under the dual residual, and the centring target never asks for
 //! complementarity below what the tolerance needs.
+//!
+//! A cold start that fails is retried cold, while time is left, with careful steps
+//! (`Stepping::Careful` in [`kernel`]): slower, but safe from the cycling that Mehrotra's
+//! corrector and Gondzio's correctors can fall into. Every QP the first run solves is solved
+//! exactly as before.
 
 mod kernel;
 
 use super::{QpBackend, QpStatus, StageQp, StageSolution};
-use kernel::{Fault, Kernel, Progress};
+use kernel::{Fault, Kernel, Progress, Stepping};
 use std::time::Instant;
 
 /// Settings of the interior-point method.
@@ -78,6 +83,8 @@ pub struct IpmStats {
     pub warm_starts: u64,
     /// Warm starts retried cold.
     pub warm_retries: u64,
+    /// Cold starts that failed, retried with careful steps.
+    pub careful_retries: u64,
 }
 
 /// The stage-wise interior-point backend. Its workspace is sized on the first solve and
@@ -253,6 +260,19 @@ fn solve_with<const NZ: usize, const NX: usize, const NW: usize>(
             &mut iterations,
         );
     }
+    let time_left = deadline.is_none_or(|t| Instant::now() < t);
+    if matches!(result, Ok((QpStatus::Failed, _))) && time_left {
+        stats.careful_retries += 1;
+        k.cold_start(qp);
+        result = attempt(
+            k,
+            set,
+            qp,
+            deadline,
+            Attempt::Careful(set.max_iter),
+            &mut iterations,
+        );
+    }
     let (status, objective) = match result {
         Ok(r) => r,
         Err(e) => {
@@ -271,11 +291,12 @@ fn solve_with<const NZ: usize, const NX: usize, const NW: usize>(
     Ok(status)
 }
 
-/// A cold or warm run with its iteration limit.
+/// A cold, warm or careful (cold, [`Stepping::Careful`]) run with its iteration limit.
 #[derive(Debug, Clone, Copy)]
 enum Attempt {
     Cold(u32),
     Warm(u32),
+    Careful(u32),
 }
 
 /// Iterates from the kernel's start; returns the status and the QP objective of the iterate
@@ -288,9 +309,10 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
     kind: Attempt,
     iterations: &mut u32,
 ) -> Result<(QpStatus, f64), Fault> {
-    let (max_iter, warm) = match kind {
-        Attempt::Cold(m) => (m, false),
-        Attempt::Warm(m) => (m, true),
+    let (max_iter, warm, stepping) = match kind {
+        Attempt::Cold(m) => (m, false, Stepping::Fast),
+        Attempt::Warm(m) => (m, true, Stepping::Fast),
+        Attempt::Careful(m) => (m, false, Stepping::Careful),
     };
     let mut first = f64::NAN;
     let mut best = f64::INFINITY;
@@ -359,7 +381,7 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
                 }
             }
         }
-        if let Progress::Stalled = k.iterate(qp, m.dual <= REFINE_FROM, floor)? {
+        if let Progress::Stalled = k.iterate(qp, m.dual <= REFINE_FROM, floor, stepping)? {
             break None;
         }
     };
