@@ -130,7 +130,7 @@ pub struct Outcome {
     pub metrics: Metrics,
     /// Independent check.
     pub check: CheckReport,
-    /// Non-empty when the status is not `optimal`.
+    /// The violated stretches of a plan that is not verified (empty for a verified one).
     pub diagnosis: Vec<Diagnosis>,
     /// How each obstacle was treated.
     pub obstacles: Vec<ObstacleInfo>,
@@ -303,7 +303,8 @@ pub struct Checked {
     pub plan: Plan,
     /// Independent check.
     pub check: CheckReport,
-    /// Non-empty when the status is not `optimal`.
+    /// The violated stretches of a plan that is not verified (empty for a verified one,
+    /// whatever its status).
     pub diagnosis: Vec<Diagnosis>,
     /// True when the result comes from the capped-penalty elastic re-solve of [`run_with`].
     pub elastic_resolve: bool,
@@ -373,8 +374,11 @@ pub fn check_until(problem: &Problem, solution: Solution, deadline: Option<Insta
         Status::Optimal => PlanStatus::VerificationFailed,
         other => PlanStatus::from_sqp(other),
     };
+    // A verified plan holds every constraint: there is nothing to diagnose, and an on-board
+    // replan stopped by its deadline or after one real-time iteration must not spend an
+    // evaluation on it.
     let mut diagnosis = Vec::new();
-    if status != PlanStatus::Optimal {
+    if !verified {
         diagnosis = diagnose(problem, &solution, &check);
     }
     Checked {
