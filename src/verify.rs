@@ -66,7 +66,7 @@ fn rk4_steps(l: f64) -> usize {
 }
 
 /// Largest spacing of the samples along a rectangle edge for the road-edge test, m.
-pub const EDGE_SPACING: f64 = 1.0;
+pub const EDGE_SPACING: f64 = 3.0;
 /// How often a stretch between two instants may be halved before a constraint that could
 /// not be proved to hold over it is reported.
 pub const MAX_BISECTIONS: u32 = 10;
