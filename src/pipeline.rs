@@ -377,10 +377,15 @@ pub fn check_until(problem: &Problem, solution: Solution, deadline: Option<Insta
     // A verified plan holds every constraint: there is nothing to diagnose, and an on-board
     // replan stopped by its deadline or after one real-time iteration must not spend an
     // evaluation on it.
-    let mut diagnosis = Vec::new();
-    if !verified {
-        diagnosis = diagnose(problem, &solution, &check);
-    }
+    // Past the deadline the planner's own evaluation is not affordable: the check's failures
+    // (which name the unchecked rest when the check was cut short) are the diagnosis.
+    let diagnosis = if verified {
+        Vec::new()
+    } else if deadline.is_some_and(|d| Instant::now() >= d) {
+        diagnose_from_check(problem, &solution, &check)
+    } else {
+        diagnose(problem, &solution, &check)
+    };
     Checked {
         status,
         verified,
@@ -411,10 +416,54 @@ const STRETCH_GAP: f64 = 2.0;
 /// bound for a curve long enough to reach the steady turn; 0 when such a turn at the limit
 /// would fit, i.e. the way into the curve (the rate limit) is what binds.
 pub fn diagnose(problem: &Problem, solution: &Solution, check: &CheckReport) -> Vec<Diagnosis> {
+    let mut items = planner_violations(problem, solution);
+    items.extend(check_violations(check));
+    finish_diagnosis(problem, solution, items)
+}
+
+/// [`diagnose`] from the independent check alone, without the planner's evaluation: what a
+/// run whose deadline has passed can still afford.
+pub fn diagnose_from_check(
+    problem: &Problem,
+    solution: &Solution,
+    check: &CheckReport,
+) -> Vec<Diagnosis> {
+    finish_diagnosis(problem, solution, check_violations(check))
+}
+
+/// (constraint, body, s, amount) of every failure of the check.
+fn check_violations(check: &CheckReport) -> Vec<(String, String, f64, f64)> {
+    check
+        .failures
+        .iter()
+        .map(|f| (f.constraint.clone(), f.body.clone(), f.s, f.amount))
+        .collect()
+}
+
+/// Stretches of the violations, with the curvature limit named where it is the cause.
+fn finish_diagnosis(
+    problem: &Problem,
+    solution: &Solution,
+    items: Vec<(String, String, f64, f64)>,
+) -> Vec<Diagnosis> {
+    let mut out = group(items);
+    out.extend(curvature_diagnosis(problem, solution, &out));
+    out.sort_by(|a, b| {
+        a.s_start
+            .total_cmp(&b.s_start)
+            .then_with(|| a.constraint.cmp(&b.constraint))
+            .then_with(|| a.body.cmp(&b.body))
+    });
+    out
+}
+
+/// (constraint, body, s, amount) of every body point outside its corridor in the planner's
+/// own evaluation of the plan (margin included), named after the edge or obstacle that sets
+/// the bound.
+fn planner_violations(problem: &Problem, solution: &Solution) -> Vec<(String, String, f64, f64)> {
     let evaluator = Evaluator::new(problem);
     let mut ev = Evaluation::default();
     evaluator.evaluate(&solution.kappas, false, &mut ev);
-    // (constraint, body, s, amount)
     let mut items: Vec<(String, String, f64, f64)> = Vec::new();
     let np = evaluator.n_points();
     if ev.points.len() == problem.n * np {
@@ -433,18 +482,7 @@ pub fn diagnose(problem: &Problem, solution: &Solution, check: &CheckReport) -> 
             items.push((name, body.to_string(), rec.s, v));
         }
     }
-    for f in &check.failures {
-        items.push((f.constraint.clone(), f.body.clone(), f.s, f.amount));
-    }
-    let mut out = group(items);
-    out.extend(curvature_diagnosis(problem, solution, &out));
-    out.sort_by(|a, b| {
-        a.s_start
-            .total_cmp(&b.s_start)
-            .then_with(|| a.constraint.cmp(&b.constraint))
-            .then_with(|| a.body.cmp(&b.body))
-    });
-    out
+    items
 }
 
 /// Groups violations into stretches per (constraint, body).
