@@ -75,6 +75,8 @@ pub struct VehicleFrame {
     pub poses: [Pose; MAX_UNITS],
     /// Unit left normal of the reference line at `s` (direction of `dp1/de_y`).
     pub road_normal: [f64; 2],
+    /// `(sin, cos)` of each unit's heading: every body point of the sample needs them.
+    trig: [(f64, f64); MAX_UNITS],
     /// The vehicle's links.
     links: Links,
     /// Number of units.
@@ -91,9 +93,11 @@ impl VehicleFrame {
             y: p[1],
             theta: f.theta + z[1],
         };
+        let poses = v.poses(lead, &z[2..]);
         VehicleFrame {
             s,
-            poses: v.poses(lead, &z[2..]),
+            trig: poses.map(|p| p.theta.sin_cos()),
+            poses,
             road_normal: f.normal(),
             links: v.links(),
             units: v.units(),
@@ -112,7 +116,9 @@ impl VehicleFrame {
 
     /// Cartesian position of a body point.
     pub fn point(&self, p: &BodyPoint) -> [f64; 2] {
-        self.poses[p.body.0].point(p.a, p.b)
+        let pose = &self.poses[p.body.0];
+        let (s, c) = self.trig[p.body.0];
+        [pose.x + p.a * c - p.b * s, pose.y + p.a * s + p.b * c]
     }
 
     /// Derivative of a body point's position with respect to the state: one column (a 2-vector)
@@ -125,7 +131,7 @@ impl VehicleFrame {
         let links = self.links.as_slice();
         let mut r = [[0.0; 2]; MAX_UNITS];
         for (i, ri) in r.iter_mut().enumerate().take(j + 1) {
-            let (si, ci) = self.poses[i].theta.sin_cos();
+            let (si, ci) = self.trig[i];
             // Along-axis distance of this unit's term from its axle, and across.
             let behind = if i == 0 { 0.0 } else { links[i - 1].1 };
             let (along, across) = if i == j {
@@ -179,8 +185,8 @@ impl VehicleFrame {
     ) -> Option<(Projection, Gradient, Gradient)> {
         let q = self.point(p);
         let pr = line.project_local(q, hint.unwrap_or_else(|| self.hint(p)), PROJECTION_TRAVEL)?;
-        let n = pr.frame.normal();
-        let t = pr.frame.tangent();
+        let t = pr.tangent;
+        let n = [-t[1], t[0]];
         let inv = 1.0 / (1.0 - pr.e * pr.frame.kappa);
         let j = self.point_jacobian(p);
         let mut ge = [0.0; MAX_NZ];

@@ -60,14 +60,10 @@ pub struct Corridor {
     /// Per-obstacle summary.
     pub obstacles: Vec<ObstacleInfo>,
     margin: f64,
-    /// Per block of [`BLOCK`] grid points: the smallest upper and the largest lower bound,
-    /// for range queries.
-    block_upper: Vec<f64>,
-    block_lower: Vec<f64>,
+    /// Range-query tables of the bounds: the smallest upper and the largest lower bound.
+    upper_table: RangeTable,
+    lower_table: RangeTable,
 }
-
-/// Grid points per block of the range-query summary.
-const BLOCK: usize = 64;
 
 /// Grid step of the corridor, m.
 const GRID: f64 = 0.05;
@@ -223,17 +219,9 @@ impl Corridor {
         for l in lower.iter_mut() {
             *l += margin;
         }
-        let block_upper = upper
-            .chunks(BLOCK)
-            .map(|c| c.iter().copied().fold(f64::INFINITY, f64::min))
-            .collect();
-        let block_lower = lower
-            .chunks(BLOCK)
-            .map(|c| c.iter().copied().fold(f64::NEG_INFINITY, f64::max))
-            .collect();
         Corridor {
-            block_upper,
-            block_lower,
+            upper_table: RangeTable::new(&upper, f64::min),
+            lower_table: RangeTable::new(&lower, f64::max),
             s_lo,
             h: GRID,
             upper,
@@ -277,20 +265,7 @@ impl Corridor {
             }
         };
         let (a, b) = (cell(s_a, false), cell(s_b, true));
-        let (mut lo, mut up) = (f64::NEG_INFINITY, f64::INFINITY);
-        let mut j = a;
-        while j <= b {
-            if j % BLOCK == 0 && j + BLOCK - 1 <= b {
-                lo = lo.max(self.block_lower[j / BLOCK]);
-                up = up.min(self.block_upper[j / BLOCK]);
-                j += BLOCK;
-            } else {
-                lo = lo.max(self.lower[j]);
-                up = up.min(self.upper[j]);
-                j += 1;
-            }
-        }
-        (lo, up)
+        (self.lower_table.query(a, b), self.upper_table.query(a, b))
     }
 
     /// The obstacle (index) that sets the (lower, upper) bound at `s`, if any.
@@ -368,6 +343,58 @@ fn obstacle_columns(
     cols
 }
 
+/// Levels of a [`RangeTable`] beyond the grid itself: runs of up to `2^RANGE_LEVELS` grid
+/// points (12.8 m) are answered with two lookups, which covers every query of the evaluator
+/// (a group of body points and its foot-point spread); longer ones take one pair per run.
+const RANGE_LEVELS: usize = 8;
+
+/// A sparse table for the extreme of a bound over a range of grid points: the evaluator asks
+/// it once per group of body points and sample, where a scan of the grid points was a third
+/// of the evaluation's own time.
+#[derive(Debug, Clone)]
+struct RangeTable {
+    /// `levels[l][j]`: `op` over `v[j .. j + 2^l]` (clipped to the end); level 0 is `v`.
+    levels: Vec<Vec<f64>>,
+    op: fn(f64, f64) -> f64,
+}
+
+impl RangeTable {
+    fn new(v: &[f64], op: fn(f64, f64) -> f64) -> RangeTable {
+        let mut levels = vec![v.to_vec()];
+        for l in 1..=RANGE_LEVELS {
+            let half = 1 << (l - 1);
+            if half >= v.len() {
+                break;
+            }
+            let prev = &levels[l - 1];
+            let next = (0..v.len())
+                .map(|j| match prev.get(j + half) {
+                    Some(&x) => op(prev[j], x),
+                    None => prev[j],
+                })
+                .collect();
+            levels.push(next);
+        }
+        RangeTable { levels, op }
+    }
+
+    /// `op` over `v[a ..= b]` (`a <= b < v.len()`).
+    fn query(&self, a: usize, b: usize) -> f64 {
+        let top = self.levels.len() - 1;
+        let run = 1usize << top;
+        let mut acc = self.levels[0][a];
+        let mut a = a;
+        // Whole runs of the top level first, then the rest as two overlapping lookups.
+        while b + 1 - a > run {
+            acc = (self.op)(acc, self.levels[top][a]);
+            a += run;
+        }
+        let l = (usize::BITS - 1 - (b + 1 - a).leading_zeros()) as usize;
+        let x = (self.op)(self.levels[l][a], self.levels[l][b + 1 - (1 << l)]);
+        (self.op)(acc, x)
+    }
+}
+
 /// `out[j] = op` over `v[j - w ..= j + w]` (clipped to the ends).
 fn window_extreme(v: &[f64], w: usize, op: fn(f64, f64) -> f64) -> Vec<f64> {
     (0..v.len())
@@ -386,6 +413,37 @@ mod tests {
     use super::*;
     use crate::ocp::Obstacle;
     use crate::road::{ReferenceLine, SegmentSpec, Widths};
+
+    /// The sparse table against a scan, over ranges shorter and longer than its top level.
+    #[test]
+    fn range_table_matches_scan() {
+        let v: Vec<f64> = (0..1000)
+            .map(|j| ((j * 7919) % 613) as f64 - 300.0)
+            .collect();
+        let t_min = RangeTable::new(&v, f64::min);
+        let t_max = RangeTable::new(&v, f64::max);
+        for (a, b) in [
+            (0, 0),
+            (3, 4),
+            (10, 265),
+            (0, 999),
+            (500, 767),
+            (998, 999),
+            (17, 530),
+        ] {
+            let scan = &v[a..=b];
+            assert_eq!(
+                t_min.query(a, b),
+                scan.iter().copied().fold(f64::INFINITY, f64::min)
+            );
+            assert_eq!(
+                t_max.query(a, b),
+                scan.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            );
+        }
+        let short = RangeTable::new(&[2.0], f64::min);
+        assert_eq!(short.query(0, 0), 2.0);
+    }
 
     /// `range` against a brute-force scan of `bounds` on a fine grid, on a corridor with a
     /// tabulated width and an obstacle (so both bounds vary).

@@ -109,6 +109,9 @@ pub struct Projection {
     pub e: f64,
     /// Frame at the foot point.
     pub frame: Frame,
+    /// Unit tangent at the foot point, `(cos, sin)` of `frame.theta` (the unit left normal
+    /// is `(-tangent[1], tangent[0])`), kept so that users need not recompute it.
+    pub tangent: [f64; 2],
 }
 
 /// A chain of segments, continuous in position and heading, extended by straight tangent
@@ -272,8 +275,8 @@ impl ReferenceLine {
                 Piece::Segment(i) => {
                     let seg = &self.segments[i];
                     if !seg.is_curved() {
-                        let f = seg.frame_at(0.0);
-                        Some(line_foot(&f, seg.s0, p))
+                        let (sn, cs) = seg.start_sin_cos();
+                        Some(seg.s0 + (p[0] - seg.x0) * cs + (p[1] - seg.y0) * sn)
                     } else if seg.k0 == seg.k1 {
                         arc_foot(seg, s, p)
                     } else {
@@ -308,10 +311,7 @@ impl ReferenceLine {
                 sf
             };
             if inside || (next.is_some() && next == came_from) {
-                let f = self.frame_on(piece, sf);
-                let (sn, cs) = f.theta.sin_cos();
-                let e = -(p[0] - f.x) * sn + (p[1] - f.y) * cs;
-                return (1.0 - e * f.kappa > 0.0).then_some(Projection { s: sf, e, frame: f });
+                return self.foot(piece, sf, p);
             }
             let next = next?;
             s = if sf < lo { lo } else { hi };
@@ -375,6 +375,51 @@ impl ReferenceLine {
     }
 
     /// The frame at `s` on `piece` (its formula continued a hair beyond its ends).
+    /// The projection of `p` at the foot point `sf` on `piece`; `None` beyond the centre of
+    /// curvature.
+    #[inline]
+    fn foot(&self, piece: Piece, sf: f64, p: [f64; 2]) -> Option<Projection> {
+        let seg = match piece {
+            Piece::Segment(i) => Some(&self.segments[i]),
+            _ => None,
+        };
+        // On a line the frame follows from the segment's cached heading: sines and cosines
+        // recomputed here were an eighth of the cost of evaluating an iterate. (A frame on an
+        // arc from its centre saved 2 % more but changed the last bits of the offsets, and
+        // paper-obstacles j3 is sensitive to those: it lost its convergence.)
+        let (frame, tangent, e) = match seg {
+            Some(seg) if !seg.is_curved() => {
+                let (sn, cs) = seg.start_sin_cos();
+                let u = sf - seg.s0;
+                let (x, y) = (seg.x0 + u * cs, seg.y0 + u * sn);
+                let e = -(p[0] - x) * sn + (p[1] - y) * cs;
+                let theta = seg.theta0;
+                (
+                    Frame {
+                        x,
+                        y,
+                        theta,
+                        kappa: 0.0,
+                    },
+                    [cs, sn],
+                    e,
+                )
+            }
+            _ => {
+                let f = self.frame_on(piece, sf);
+                let (sn, cs) = f.theta.sin_cos();
+                let e = -(p[0] - f.x) * sn + (p[1] - f.y) * cs;
+                (f, [cs, sn], e)
+            }
+        };
+        (1.0 - e * frame.kappa > 0.0).then_some(Projection {
+            s: sf,
+            e,
+            frame,
+            tangent,
+        })
+    }
+
     fn frame_on(&self, piece: Piece, s: f64) -> Frame {
         match piece {
             Piece::Start | Piece::End => {
@@ -507,11 +552,8 @@ fn line_foot(f: &Frame, s_ref: f64, p: [f64; 2]) -> f64 {
 #[inline]
 fn arc_foot(seg: &Segment, s: f64, p: [f64; 2]) -> Option<f64> {
     let k = seg.k0;
-    let (sn0, cs0) = seg.theta0.sin_cos();
-    // Centre: the start point plus the normal over the curvature; p(u) - c = (sin, -cos)(theta
-    // (u)) / k.
-    let cx = seg.x0 - sn0 / k;
-    let cy = seg.y0 + cs0 / k;
+    // p(u) - c = (sin, -cos)(theta(u)) / k about the centre c.
+    let [cx, cy] = seg.arc_centre();
     let (vx, vy) = (k * (p[0] - cx), k * (p[1] - cy));
     if vx == 0.0 && vy == 0.0 {
         return None;

@@ -52,6 +52,8 @@ pub struct Segment {
     pub k1: f64,
     /// Poses at `u = j * KNOT_SPACING` (clothoids only).
     knots: Vec<(f64, f64)>,
+    /// `(sin, cos)` of `theta0`: every projection onto a line or arc needs them.
+    trig0: (f64, f64),
 }
 
 impl Segment {
@@ -76,6 +78,7 @@ impl Segment {
             k0,
             k1,
             knots: Vec::new(),
+            trig0: start.2.sin_cos(),
         };
         if seg.is_clothoid() {
             let n = (length / KNOT_SPACING).ceil() as usize;
@@ -102,6 +105,18 @@ impl Segment {
     /// Rate of change of curvature, 1/m^2.
     pub fn sharpness(&self) -> f64 {
         (self.k1 - self.k0) / self.length
+    }
+
+    /// `(sin, cos)` of the start heading.
+    pub fn start_sin_cos(&self) -> (f64, f64) {
+        self.trig0
+    }
+
+    /// Centre of curvature of an arc (`k0 == k1 != 0`): the start point plus the unit normal
+    /// over the curvature.
+    pub fn arc_centre(&self) -> [f64; 2] {
+        let (sn0, cs0) = self.trig0;
+        [self.x0 - sn0 / self.k0, self.y0 + cs0 / self.k0]
     }
 
     /// Heading at local arc length `u`.
@@ -156,10 +171,15 @@ impl Segment {
         } else {
             // A chord of length u*sinc(dtheta/2) in the direction of the mean heading: exact for
             // arcs and stable as the curvature goes to zero.
-            let dth = self.k0 * u;
-            let chord = u * sinc(0.5 * dth);
-            let dir = self.theta0 + 0.5 * dth;
-            (self.x0 + chord * dir.cos(), self.y0 + chord * dir.sin())
+            if self.k0 == 0.0 {
+                let (sn0, cs0) = self.trig0;
+                (self.x0 + u * cs0, self.y0 + u * sn0)
+            } else {
+                let dth = self.k0 * u;
+                let chord = u * sinc(0.5 * dth);
+                let dir = self.theta0 + 0.5 * dth;
+                (self.x0 + chord * dir.cos(), self.y0 + chord * dir.sin())
+            }
         };
         Frame { x, y, theta, kappa }
     }
