@@ -53,16 +53,25 @@ pub const POSE_TOLERANCE: f64 = 1e-6;
 pub const HEADING_TOLERANCE: f64 = 1e-6;
 /// Tolerance on the input limits (round-off only).
 pub const INPUT_TOLERANCE: f64 = 1e-12;
-/// Largest step of the RK4 integration of the towed units' headings, m driven: its error,
-/// about `(h / L)^4` per metre on a link of length `L`, is then some 1e-10 m even on a 1.6 m
-/// dolly, four orders below [`POSE_TOLERANCE`].
-pub const RK4_STEP: f64 = 0.005;
+/// Largest step of the RK4 integration of the towed units' headings, as a fraction of the
+/// shortest towed link: the error, about `(h / L)^4` per metre on a link of length `L`, is
+/// then some 1e-10 m (5 mm steps on a 1.6 m dolly, 2.3 cm on a 7.8 m semitrailer), four
+/// orders below [`POSE_TOLERANCE`]. Relative to the link rather than a fixed 5 mm, because
+/// this integration was a third of the check's time on a semitrailer.
+pub const RK4_STEP_PER_LINK: f64 = 0.003;
 /// Width to which the crossing of the next sample's road normal is located, m.
 const CROSSING_TOLERANCE: f64 = 1e-12;
 
-/// RK4 steps over a drive of length `l`: at most [`RK4_STEP`] each, at least 4.
-fn rk4_steps(l: f64) -> usize {
-    ((l.abs() / RK4_STEP).ceil() as usize).clamp(4, 100_000)
+/// RK4 steps over a drive of length `l`: at most [`RK4_STEP_PER_LINK`] of the vehicle's
+/// shortest towed link each, at least 4.
+fn rk4_steps(v: &Vehicle, l: f64) -> usize {
+    let link = v
+        .trailers
+        .iter()
+        .map(|t| t.length)
+        .fold(f64::INFINITY, f64::min);
+    let h = RK4_STEP_PER_LINK * link;
+    ((l.abs() / h).ceil() as usize).clamp(4, 100_000)
 }
 
 /// Largest spacing of the samples along a rectangle edge for the road-edge test, m.
@@ -436,7 +445,7 @@ fn check_until(
         }
         let k = samples[i].kappa;
         let l = ctx.drive_to_normal(&car, k, samples[i + 1].s, ds);
-        let next = car.drive(vehicle, k, l, rk4_steps(l));
+        let next = car.drive(vehicle, k, l, rk4_steps(vehicle, l));
         let row = &samples[i + 1];
         compare_row(&mut rep, &ctx, &next, row);
         let inst_b = ctx.instant(&mut rep, row.s, &row.poses, false);
@@ -823,17 +832,23 @@ impl<'a> Ctx<'a> {
                 clear[bi][side] = acc.lb[side].min(worst);
                 attained[bi][side] = worst;
             }
-            // Obstacles.
-            let rect = Polygon::new(
-                LineString::from(corners.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
-                vec![],
-            );
+            // Obstacles; the body's polygon only for those near enough to measure exactly.
             let rb = bbox(&corners);
+            let mut rect = None;
             for (j, poly) in self.polys.iter().enumerate() {
                 let bd = box_distance(&rb, &self.boxes[j]);
-                let c = if bd > FAR {
-                    bd
-                } else if rect.intersects(poly) {
+                if bd > FAR {
+                    clear[bi][2 + j] = bd;
+                    attained[bi][2 + j] = bd;
+                    continue;
+                }
+                let rect = rect.get_or_insert_with(|| {
+                    Polygon::new(
+                        LineString::from(corners.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+                        vec![],
+                    )
+                });
+                let c = if rect.intersects(poly) {
                     let depth = if self.convex[j] {
                         sat_depth(&corners, poly)
                     } else {
@@ -843,7 +858,7 @@ impl<'a> Ctx<'a> {
                     push_failure(rep, &format!("obstacle:{j}"), name, s, depth, between);
                     -depth
                 } else {
-                    Euclidean.distance(&rect, poly)
+                    Euclidean.distance(&*rect, poly)
                 };
                 clear[bi][2 + j] = c;
                 attained[bi][2 + j] = c;
@@ -919,7 +934,9 @@ impl<'a> Ctx<'a> {
         }
         self.budget.set(self.budget.get().saturating_sub(1));
         let lm = 0.5 * (la + lb);
-        let mid = seg.car.drive(self.vehicle, seg.kappa, lm, rk4_steps(lm));
+        let mid = seg
+            .car
+            .drive(self.vehicle, seg.kappa, lm, rk4_steps(self.vehicle, lm));
         let m = self.instant(rep, s_at(lm), &mid.poses(self.vehicle), true);
         self.certify(rep, seg, (la, a), (lm, &m), depth + 1, Some(&open));
         self.certify(rep, seg, (lm, &m), (lb, b), depth + 1, Some(&open));
@@ -1125,7 +1142,7 @@ impl<'a> Ctx<'a> {
         let (car, s) = match stretches.get(j) {
             Some(seg) => {
                 let s = seg.s0 + seg.ds * l / seg.l_total.max(1e-12);
-                (seg.car.drive(v, seg.kappa, l, rk4_steps(l)), s)
+                (seg.car.drive(v, seg.kappa, l, rk4_steps(v, l)), s)
             }
             None => {
                 let Some(seg) = stretches.last() else {
@@ -1133,7 +1150,7 @@ impl<'a> Ctx<'a> {
                 };
                 (
                     seg.car
-                        .drive(v, seg.kappa, seg.l_total, rk4_steps(seg.l_total)),
+                        .drive(v, seg.kappa, seg.l_total, rk4_steps(v, seg.l_total)),
                     seg.s0 + seg.ds,
                 )
             }
@@ -1715,6 +1732,29 @@ mod tests {
         assert!((lb - c).abs() < 1e-12, "{lb}");
         // Monotone data: the minimum is at an end.
         assert_eq!(interval_lower_bound(1.0, 2.0, 0.1, 0.01), 1.0);
+    }
+
+    /// The RK4 step relative to the shortest link keeps the towed units' headings within
+    /// 1e-9 rad of an integration with 16 times the steps, on every preset, over a drive into
+    /// a tight curve from a folded start.
+    #[test]
+    fn rk4_step_is_fine_enough_for_every_preset() {
+        for preset in crate::vehicle::PRESETS {
+            let (name, v) = (preset.name, preset.vehicle());
+            let mut th = [0.0; MAX_UNITS];
+            for (j, t) in th.iter_mut().enumerate().take(v.units()) {
+                *t = 0.3 * j as f64;
+            }
+            let car = Cart { x: 0.0, y: 0.0, th };
+            let (k, l) = (0.12, 30.0);
+            let n = rk4_steps(&v, l);
+            let coarse = car.drive(&v, k, l, n);
+            let fine = car.drive(&v, k, l, 16 * n);
+            for j in 1..v.units() {
+                let d = (coarse.th[j] - fine.th[j]).abs();
+                assert!(d < 1e-9, "{name}: unit {}: {d:e} rad in {n} steps", j + 1);
+            }
+        }
     }
 
     #[test]
