@@ -354,75 +354,126 @@ pub fn drive(problem: &Problem, settings: &DriveSettings) -> Result<Drive> {
     let truth_vehicle: Vehicle = settings
         .mismatch
         .apply(&problem.vehicle, "drive.mismatch")?;
-    let line = &problem.road.line;
-    let ds = problem.ds;
-    let n = problem.n;
-    let nz = problem.vehicle.state_dim();
-    let step = settings.step_intervals(ds);
-    // The start (cycle 0, the vehicle still standing) is planned to convergence with no
-    // deadline; the cycles on the move then get the deadline and RTI.
-    let on_the_move = PlannerSettings {
-        window: settings.window,
-        rti: settings.rti,
-        sqp: crate::sqp::Settings {
-            max_time: settings.max_time,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
-    let start = PlannerSettings {
-        rti: false,
-        sqp: crate::sqp::Settings::default(),
-        ..on_the_move.clone()
-    };
-    let mut planner = Planner::new(problem.clone(), start)?;
-    let extents = obstacle_extents(problem);
-    let reach = problem.vehicle.overall_length();
-    let mut truth = Truth::at_station(line, &truth_vehicle, problem.s0, &problem.z0)?;
-    let mut frame = RoadFrame::with_hint(line, problem.s0);
-    let mut noise = PoseNoise::new(settings.noise, settings.seed);
-    let mut rows: Vec<PlanSample> = Vec::with_capacity(n + 1);
-    let mut cycles = Vec::new();
-    let mut used: Option<Used> = None;
-    let mut known: Option<Vec<usize>> = None;
-    let mut kappa = problem.kappa0;
+    let mut lp = Loop::new(problem, settings, &truth_vehicle)?;
     let mut idx = 0;
     let mut stopped = None;
-    while idx < n {
-        let s = problem.s(idx);
-        let st = truth.state();
-        let (mx, my, headings) = noise.measure(st.x, st.y, truth.headings());
-        let measured = match frame.state_from_pose(mx, my, &headings) {
-            Ok(m) => m,
-            Err(e) => {
-                stopped = Some(format!(
-                    "s = {s:.2} m: the measured pose has no road-aligned state: {e}"
-                ));
+    while idx < problem.n {
+        match lp.cycle(idx) {
+            Ok(next) => idx = next,
+            Err(why) => {
+                stopped = Some(why);
                 break;
             }
+        }
+    }
+    Ok(lp.finish(idx, stopped, truth_vehicle))
+}
+
+/// The state of a drive between cycles.
+struct Loop<'a> {
+    problem: &'a Problem,
+    settings: &'a DriveSettings,
+    planner: Planner,
+    /// The planner's settings after the start.
+    on_the_move: PlannerSettings,
+    /// Station extent of each obstacle, for revealing them.
+    extents: Vec<(f64, f64)>,
+    truth: Truth,
+    frame: RoadFrame<'a>,
+    noise: PoseNoise,
+    /// The driven motion so far, one row per sample.
+    rows: Vec<PlanSample>,
+    cycles: Vec<Cycle>,
+    used: Option<Used>,
+    /// The obstacles the planner was last given.
+    known: Option<Vec<usize>>,
+    /// The input applied on the interval the next cycle starts on.
+    kappa: f64,
+}
+
+impl<'a> Loop<'a> {
+    fn new(problem: &'a Problem, settings: &'a DriveSettings, truth: &Vehicle) -> Result<Self> {
+        // The start (cycle 0, the vehicle still standing) is planned to convergence with no
+        // deadline; the cycles on the move then get the deadline and RTI.
+        let on_the_move = PlannerSettings {
+            window: settings.window,
+            rti: settings.rti,
+            sqp: crate::sqp::Settings {
+                max_time: settings.max_time,
+                ..Default::default()
+            },
+            ..Default::default()
         };
+        let start = PlannerSettings {
+            rti: false,
+            sqp: crate::sqp::Settings::default(),
+            ..on_the_move.clone()
+        };
+        // Checked here, so that switching to them after the start cannot fail.
+        on_the_move.validate()?;
+        let line = &problem.road.line;
+        Ok(Loop {
+            planner: Planner::new(problem.clone(), start)?,
+            on_the_move,
+            extents: obstacle_extents(problem),
+            truth: Truth::at_station(line, truth, problem.s0, &problem.z0)?,
+            frame: RoadFrame::with_hint(line, problem.s0),
+            noise: PoseNoise::new(settings.noise, settings.seed),
+            rows: Vec::with_capacity(problem.n + 1),
+            cycles: Vec::new(),
+            used: None,
+            known: None,
+            kappa: problem.kappa0,
+            problem,
+            settings,
+        })
+    }
+
+    /// One cycle at sample `idx`: measure, plan, drive. Returns the sample the next cycle
+    /// starts at, or why the drive cannot go on.
+    fn cycle(&mut self, idx: usize) -> std::result::Result<usize, String> {
+        let s = self.problem.s(idx);
+        let st = self.truth.state();
+        let (mx, my, headings) = self.noise.measure(st.x, st.y, self.truth.headings());
+        let measured = self.frame.state_from_pose(mx, my, &headings).map_err(|e| {
+            format!("s = {s:.2} m: the measured pose has no road-aligned state: {e}")
+        })?;
+        self.plan(idx, measured.s, &measured.state)?;
+        self.drive_step(idx)
+    }
+
+    /// Plans the cycle at sample `idx` from the measured state (at its foot point
+    /// `measured_s`) and records it; the plan becomes the used one when it is usable.
+    fn plan(
+        &mut self,
+        idx: usize,
+        measured_s: f64,
+        measured: &State,
+    ) -> std::result::Result<(), String> {
+        let (problem, settings) = (self.problem, self.settings);
+        let s = problem.s(idx);
+        let nz = problem.vehicle.state_dim();
         let started = Instant::now();
-        let now_known = known_at(&extents, s, settings.reveal, reach);
+        let reach = problem.vehicle.overall_length();
+        let now_known = known_at(&self.extents, s, settings.reveal, reach);
         let mut error = None;
-        if known.as_ref() != Some(&now_known) {
+        if self.known.as_ref() != Some(&now_known) {
             let obstacles: Vec<Obstacle> = now_known
                 .iter()
                 .map(|&j| problem.obstacles[j].clone())
                 .collect();
-            if let Err(e) = planner.set_obstacles(obstacles) {
+            if let Err(e) = self.planner.set_obstacles(obstacles) {
                 error = Some(e.to_string());
             }
-            known = Some(now_known.clone());
+            self.known = Some(now_known.clone());
         }
         let outcome = match error {
             Some(_) => None,
-            None => match planner.replan(s, &measured.state[..nz], kappa) {
-                Ok(o) => Some(o),
-                Err(e) => {
-                    error = Some(e.to_string());
-                    None
-                }
-            },
+            None => self
+                .planner
+                .replan(s, &measured[..nz], self.kappa)
+                .map_err(|e| error = Some(e.to_string()))
+                .ok(),
         };
         let solve_time_s = started.elapsed().as_secs_f64();
         let usable = outcome.as_ref().is_some_and(|o| {
@@ -432,22 +483,23 @@ pub fn drive(problem: &Problem, settings: &DriveSettings) -> Result<Drive> {
                     PlanStatus::Optimal | PlanStatus::TimeLimit | PlanStatus::MaxIterations
                 )
         });
-        if usable {
-            let o = outcome.as_ref().expect("usable outcome");
-            used = Some(Used {
+        if let Some(o) = outcome.as_ref().filter(|_| usable) {
+            self.used = Some(Used {
                 start: idx,
                 kappas: o.solution.kappas.clone(),
             });
         }
         let late = idx > 0 && settings.max_time.is_some_and(|t| solve_time_s > t);
         if idx == 0 {
-            planner.set_settings(on_the_move.clone())?;
+            self.planner
+                .set_settings(self.on_the_move.clone())
+                .map_err(|e| e.to_string())?;
         }
-        cycles.push(Cycle {
-            index: cycles.len(),
+        self.cycles.push(Cycle {
+            index: self.cycles.len(),
             s,
-            measured: measured.state,
-            measured_s: measured.s,
+            measured: *measured,
+            measured_s,
             solve_time_s,
             sqp_time_s: outcome.as_ref().map_or(0.0, |o| o.solution.solve_time_s),
             check_time_s: outcome.as_ref().map_or(0.0, |o| o.verify_time_s),
@@ -459,54 +511,69 @@ pub fn drive(problem: &Problem, settings: &DriveSettings) -> Result<Drive> {
             deadline_miss: !usable || late,
             known_obstacles: now_known.len(),
         });
-        // The last cycle drives to the road's end: after it fewer than two intervals would
-        // be left to plan.
-        let remaining = n - idx;
+        Ok(())
+    }
+
+    /// Drives the truth from sample `idx` with the used plan's inputs for one step (the rest
+    /// of the road on the last cycle: after it fewer than two intervals would be left to
+    /// plan). Returns the sample it reached.
+    fn drive_step(&mut self, idx: usize) -> std::result::Result<usize, String> {
+        let problem = self.problem;
+        let line = &problem.road.line;
+        let s = problem.s(idx);
+        let step = self.settings.step_intervals(problem.ds);
+        let remaining = problem.n - idx;
         let count = if remaining <= step + 1 {
             remaining
         } else {
             step
         };
-        let Some(plan) = used.as_ref() else {
-            stopped = Some(format!("s = {s:.2} m: no usable plan yet"));
-            break;
+        let Some(plan) = self.used.as_ref() else {
+            return Err(format!("s = {s:.2} m: no usable plan yet"));
         };
         let offset = idx - plan.start;
         if plan.kappas.len() < offset + count {
-            stopped = Some(format!(
+            return Err(format!(
                 "s = {s:.2} m: the last usable plan (from s = {:.2} m) ends before the next cycle",
                 problem.s(plan.start)
             ));
-            break;
         }
         for i in 0..count {
             let k = plan.kappas[offset + i];
-            rows.push(truth.sample(line, problem.s(idx + i), k));
-            if let Err(e) = truth.drive_to(line, k, problem.s(idx + i + 1)) {
-                stopped = Some(e.to_string());
-                break;
-            }
+            self.rows
+                .push(self.truth.sample(line, problem.s(idx + i), k));
+            self.truth
+                .drive_to(line, k, problem.s(idx + i + 1))
+                .map_err(|e| e.to_string())?;
         }
-        if stopped.is_some() {
-            break;
-        }
-        idx += count;
-        kappa = plan
+        self.kappa = plan
             .kappas
             .get(offset + count)
             .copied()
             .unwrap_or(plan.kappas[offset + count - 1]);
+        Ok(idx + count)
     }
-    let last_kappa = rows.last().map_or(problem.kappa0, |r| r.kappa);
-    if stopped.is_none() || rows.len() == idx {
-        rows.push(truth.sample(line, problem.s(idx), last_kappa));
+
+    /// The drive: the last row (where the truth stands at sample `idx`, unless the drive
+    /// stopped inside a step) appended.
+    fn finish(mut self, idx: usize, stopped: Option<String>, truth_vehicle: Vehicle) -> Drive {
+        let problem = self.problem;
+        let last_kappa = self.rows.last().map_or(problem.kappa0, |r| r.kappa);
+        if stopped.is_none() || self.rows.len() == idx {
+            let line = &problem.road.line;
+            self.rows
+                .push(self.truth.sample(line, problem.s(idx), last_kappa));
+        }
+        let mut truth_problem = problem.clone();
+        truth_problem.vehicle = truth_vehicle;
+        Drive {
+            truth_problem,
+            driven: Plan {
+                ds: problem.ds,
+                samples: self.rows,
+            },
+            cycles: self.cycles,
+            stopped,
+        }
     }
-    let mut truth_problem = problem.clone();
-    truth_problem.vehicle = truth_vehicle;
-    Ok(Drive {
-        truth_problem,
-        driven: Plan { ds, samples: rows },
-        cycles,
-        stopped,
-    })
 }
