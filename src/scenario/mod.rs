@@ -355,7 +355,8 @@ impl Scenario {
     /// The optimal-control problem, with command-line overrides applied by the caller
     /// through `planner`.
     pub fn problem(&self) -> Result<Problem> {
-        let vehicle = self.vehicle()?;
+        // Validated by the builder, the one validation path (its errors in the file's terms).
+        let vehicle = self.vehicle.build()?;
         let SourceRoad {
             road,
             obstacles: source_obstacles,
@@ -407,7 +408,9 @@ impl Scenario {
         for (name, ob) in &source_obstacles {
             builder = builder.named_obstacle(name.clone(), obstacle_of(name, ob)?);
         }
-        builder.build()
+        builder
+            .build()
+            .map_err(|e| self.vehicle.in_its_own_terms(e))
     }
 }
 
