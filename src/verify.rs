@@ -718,29 +718,46 @@ impl<'a> Ctx<'a> {
     /// Rear-axle distance to drive with curvature `k` until the rear axle crosses the road
     /// normal at `s_next`.
     fn drive_to_normal(&self, car: &Cart, k: f64, s_next: f64, ds: f64) -> f64 {
-        let target = self.road.frame(s_next);
-        let t = target.tangent();
+        let (target, t) = self.road.frame_tangent(s_next);
         let g = |l: f64| {
-            let (x, y, _) = car.p1_after(k, l);
-            (x - target.x) * t[0] + (y - target.y) * t[1]
+            let (x, y, th) = car.p1_after(k, l);
+            // The crossing distance and its derivative, the cosine between the axle's
+            // heading and the normal's line.
+            let (sn, cs) = th.sin_cos();
+            (
+                (x - target.x) * t[0] + (y - target.y) * t[1],
+                cs * t[0] + sn * t[1],
+            )
         };
         let (mut lo, mut hi) = (0.0, 4.0 * ds.abs().max(1e-6));
-        while g(hi) < 0.0 && hi < 1e3 {
+        while g(hi).0 < 0.0 && hi < 1e3 {
             hi *= 2.0;
         }
-        // To a picometre: far below POSE_TOLERANCE, and 40-odd halvings instead of 100.
-        while hi - lo > CROSSING_TOLERANCE {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
+        // Newton's method inside the bracket, halving where a step would leave it: to a
+        // picometre (far below POSE_TOLERANCE) in a few steps instead of 40-odd halvings.
+        let mut l = 0.5 * (lo + hi);
+        for _ in 0..200 {
+            if hi - lo <= CROSSING_TOLERANCE {
                 break;
             }
-            if g(mid) < 0.0 {
-                lo = mid;
+            let (v, dv) = g(l);
+            if v < 0.0 {
+                lo = l;
             } else {
-                hi = mid;
+                hi = l;
             }
+            let newton = l - v / dv;
+            let next = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if next == l || v == 0.0 {
+                break;
+            }
+            l = next;
         }
-        0.5 * (lo + hi)
+        l
     }
 
     /// Largest speed of any point of `body` per metre driven by unit 1's axle with
@@ -1466,11 +1483,9 @@ fn project(road: &Road, p: [f64; 2], hint: f64) -> Option<(f64, f64)> {
         return None;
     }
     let eval = |s: f64| {
-        let f = road.frame(s);
+        let (f, t) = road.frame_tangent(s);
         let (dx, dy) = (p[0] - f.x, p[1] - f.y);
-        let t = f.tangent();
-        let n = f.normal();
-        (dx * t[0] + dy * t[1], dx * n[0] + dy * n[1], f.kappa)
+        (dx * t[0] + dy * t[1], -dx * t[1] + dy * t[0], f.kappa)
     };
     let mut s = hint;
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);

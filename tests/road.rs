@@ -102,6 +102,49 @@ fn joints_are_continuous_to_1e9() {
     assert!((line.length() - specs.iter().map(|s| s.length()).sum::<f64>()).abs() < 1e-12);
 }
 
+/// `frame_tangent` (lines and arcs without separate sines and cosines) agrees with `frame`
+/// and its heading on every kind of piece, on the extensions and on an arc of 5 km radius.
+#[test]
+fn frame_tangent_matches_frame() {
+    let specs = [
+        SegmentSpec::Line { length: 12.3 },
+        SegmentSpec::Clothoid {
+            length: 15.0,
+            curvature_start: 0.0,
+            curvature_end: 0.07,
+        },
+        SegmentSpec::Arc {
+            length: 30.0,
+            curvature: 0.07,
+        },
+        SegmentSpec::Arc {
+            length: 40.0,
+            curvature: -2e-4,
+        },
+        SegmentSpec::Arc {
+            length: 25.0,
+            curvature: -0.2,
+        },
+    ];
+    let line = ReferenceLine::new((310.0, -42.0), 2.9, &specs);
+    let mut s = -5.0;
+    while s < line.length() + 5.0 {
+        let f = line.frame(s);
+        let (g, t) = line.frame_tangent(s);
+        assert!((f.x - g.x).hypot(f.y - g.y) < 1e-9, "position at s = {s}");
+        assert!(
+            (f.theta - g.theta).abs() < 1e-12 && f.kappa == g.kappa,
+            "s = {s}"
+        );
+        let (sn, cs) = f.theta.sin_cos();
+        assert!(
+            (t[0] - cs).abs() < 1e-15 && (t[1] - sn).abs() < 1e-15,
+            "tangent at s = {s}"
+        );
+        s += 0.37;
+    }
+}
+
 #[test]
 fn arcs_are_circles_and_ends_extend_as_tangents() {
     let r = 1.0 / 0.065;

@@ -254,6 +254,45 @@ impl ReferenceLine {
         seg.frame_at(s - seg.s0)
     }
 
+    /// The frame at `s` and its unit tangent `(cos, sin)` of its heading (the unit left normal
+    /// is `(-tangent[1], tangent[0])`): on lines and on arcs of radius up to 10 km without
+    /// the sines and cosines that [`ReferenceLine::frame`] and [`Frame::tangent`] would
+    /// compute apart, for iterations that need both at every step.
+    pub fn frame_tangent(&self, s: f64) -> (Frame, [f64; 2]) {
+        if (0.0..=self.length).contains(&s) {
+            let seg = &self.segments[self.segment_index(s)];
+            let u = s - seg.s0;
+            if !seg.is_curved() {
+                let (sn, cs) = seg.start_sin_cos();
+                let frame = Frame {
+                    x: seg.x0 + u * cs,
+                    y: seg.y0 + u * sn,
+                    theta: seg.theta0,
+                    kappa: 0.0,
+                };
+                return (frame, [cs, sn]);
+            }
+            // About the centre c: p(u) - c = (sin, -cos)(theta(u)) / k; its coordinates are
+            // exact to round-off times the radius.
+            if seg.k0 == seg.k1 && seg.k0.abs() >= 1e-4 {
+                let k = seg.k0;
+                let theta = seg.theta(u);
+                let (sn, cs) = theta.sin_cos();
+                let c = seg.arc_centre();
+                let frame = Frame {
+                    x: c[0] + sn / k,
+                    y: c[1] - cs / k,
+                    theta,
+                    kappa: k,
+                };
+                return (frame, [cs, sn]);
+            }
+        }
+        let f = self.frame(s);
+        let (sn, cs) = f.theta.sin_cos();
+        (f, [cs, sn])
+    }
+
     /// Local projection: the foot point nearest to `hint` where the segment from the reference
     /// line to `p` is normal to it, `g(s) = (p - c(s)) . t(s) = 0`. On lines, arcs and the
     /// tangent extensions the foot point of a piece is found in closed form (the arc's one
@@ -497,6 +536,11 @@ impl Road {
     /// Frame at `s`.
     pub fn frame(&self, s: f64) -> Frame {
         self.line.frame(s)
+    }
+
+    /// Frame at `s` with its unit tangent (see [`ReferenceLine::frame_tangent`]).
+    pub fn frame_tangent(&self, s: f64) -> (Frame, [f64; 2]) {
+        self.line.frame_tangent(s)
     }
 
     /// Length of the reference line.
