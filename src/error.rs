@@ -58,8 +58,9 @@ impl Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// A number for messages: at most three decimals, or short scientific form when it is huge,
-/// tiny or not finite (a 1e308 is not printed with 300 digits).
-pub(crate) fn short(x: f64) -> String {
+/// tiny or not finite (a 1e308 is not printed with 300 digits). Every number a user gave
+/// that an error or warning repeats is printed with it.
+pub fn short(x: f64) -> String {
     if x.is_finite() && (x == 0.0 || (1e-3..1e6).contains(&x.abs())) {
         format!("{}", (x * 1000.0).round() / 1000.0)
     } else if x.is_finite() {

@@ -220,8 +220,12 @@ pub struct Report {
     pub trailer: BodyMetrics,
     /// Every unit's metrics, front to back, named (DESIGN "Vehicles of more units").
     pub units: Vec<UnitMetrics>,
-    /// Obstacles: extent and side passed.
+    /// Obstacles within the vehicle's reach: extent and side passed.
     pub obstacles: Vec<ObstacleReport>,
+    /// Indices of the obstacles no part of which lies within the vehicle's reach over the
+    /// plan (between a vehicle length behind its start and past its end, near the road):
+    /// they were ignored.
+    pub obstacles_beyond_reach: Vec<usize>,
     /// Independent check.
     pub check: CheckSummary,
     /// Present when the status is not `optimal`.
@@ -393,9 +397,8 @@ impl Report {
             obstacles: o
                 .obstacles
                 .iter()
-                .enumerate()
-                .map(|(index, ob)| ObstacleReport {
-                    index,
+                .map(|ob| ObstacleReport {
+                    index: ob.index,
                     pass: ob.side.name().into(),
                     s_min: ob.s_min,
                     s_max: ob.s_max,
@@ -404,6 +407,7 @@ impl Report {
                     gap: ob.gap,
                 })
                 .collect(),
+            obstacles_beyond_reach: o.obstacles_beyond_reach(problem),
             check: CheckSummary {
                 ok: o.check.ok,
                 max_position_error: o.check.max_position_error,

@@ -147,6 +147,14 @@ impl Outcome {
     pub fn is_verified_optimum(&self) -> bool {
         self.status == PlanStatus::Optimal && self.verified
     }
+
+    /// Indices of the obstacles of `problem` (the one planned) that set no bound because no
+    /// part of them lies within the vehicle's reach over the plan.
+    pub fn obstacles_beyond_reach(&self, problem: &Problem) -> Vec<usize> {
+        (0..problem.obstacles.len())
+            .filter(|&j| !self.obstacles.iter().any(|o| o.index == j))
+            .collect()
+    }
 }
 
 /// Plans with the default QP backend ([`QpChoice::default`]).

@@ -26,7 +26,7 @@
 //! `w_{j+1} = (v_j sin(beta_j) + M_j w_j cos(beta_j)) / L_{j+1}`, and every heading turns at
 //! `d theta_j / d sigma = w_j / |d corner / d l|`.
 
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 use crate::scenario::{Scenario, VehicleSpec};
 use crate::vehicle::{body_corners, Body, Pose, Vehicle};
 use serde::{Deserialize, Serialize};
@@ -76,7 +76,7 @@ impl Ring {
             if !v.is_finite() || v < 0.0 {
                 return Err(Error::invalid(
                     format!("ring.{field}"),
-                    format!("must be a finite number >= 0, got {v}"),
+                    format!("must be a finite number >= 0, got {}", short(v)),
                 ));
             }
         }
@@ -85,7 +85,8 @@ impl Ring {
                 "ring.inner_radius",
                 format!(
                     "must be smaller than the outer radius {}, got {}",
-                    self.outer_radius, self.inner_radius
+                    short(self.outer_radius),
+                    short(self.inner_radius)
                 ),
             ));
         }

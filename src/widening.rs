@@ -23,7 +23,7 @@
 //! on a non-convex problem) and the shrinking stops at a fixed point of "plan, then fit
 //! the road to the plan"; neither is a global minimum of the widened area.
 
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 use crate::metrics::ProfileColumn;
 use crate::ocp::Problem;
 use crate::pipeline::{self, Outcome};
@@ -112,7 +112,10 @@ pub fn widen(scenario: &Scenario, settings: &Settings, opts: &WidenSettings) -> 
     if !(opts.station_step.is_finite() && opts.station_step > 0.0) {
         return Err(Error::invalid(
             "station_step",
-            format!("must be a positive distance, got {}", opts.station_step),
+            format!(
+                "must be a positive distance, got {}",
+                short(opts.station_step)
+            ),
         ));
     }
     let base = if scenario.is_map_source() {

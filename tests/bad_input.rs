@@ -560,7 +560,7 @@ fn millions_of_samples() {
     bad_planner(
         "millions_of_samples",
         "ds = 1e-5",
-        &["planner.ds", "0.00001", "3000000 samples"],
+        &["planner.ds", "1.000e-5", "3.000e6 samples"],
     );
 }
 
@@ -915,7 +915,7 @@ fn heading_in_degrees() {
     bad_road(
         "heading_in_degrees",
         &format!("heading = 90.0\n{ROAD}"),
-        &["road.heading", "90 rad", "degrees", "1.5708"],
+        &["road.heading", "90 rad", "degrees", "1.571 rad"],
     );
 }
 

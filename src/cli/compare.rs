@@ -7,6 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use tractrix::error::short;
 use tractrix::evaluation::batch::Progress;
 use tractrix::evaluation::compare::TABLE_CSV_HEADER;
 use tractrix::evaluation::figure::{comparison_figure, comparison_se_chart};
@@ -50,12 +51,15 @@ pub struct CompareArgs {
 pub fn check_overrides(k: Option<f64>, ds: Option<f64>, jobs: Option<usize>) -> Result<()> {
     if let Some(k) = k {
         if !k.is_finite() || !(0.0..=1.0).contains(&k) {
-            bail!("--k: must lie in [0, 1], got {k}");
+            bail!("--k: must lie in [0, 1], got {}", short(k));
         }
     }
     if let Some(ds) = ds {
         if !ds.is_finite() || ds <= 0.0 {
-            bail!("--ds: must be a positive distance in metres, got {ds}");
+            bail!(
+                "--ds: must be a positive distance in metres, got {}",
+                short(ds)
+            );
         }
     }
     if jobs == Some(0) {

@@ -4,6 +4,7 @@ use super::{write, PlanArgs, ScenarioArgs, EXIT_NOT_OPTIMAL};
 use anyhow::{Context, Result};
 use std::io::Write as _;
 use std::path::Path;
+use tractrix::error::short;
 use tractrix::figures::{plan_figure_with, profiles_figure, PlanFigureOptions};
 use tractrix::output::{path_csv, Provenance, Report, RoadSource, RunSettings};
 use tractrix::pipeline;
@@ -24,7 +25,11 @@ pub const RESOLVED_SCENARIO_FILE: &str = "scenario.resolved.toml";
 fn dimension_stations(s: &[f64], length: f64) -> Result<Vec<f64>> {
     for &x in s {
         if !x.is_finite() || x < 0.0 || x > length {
-            anyhow::bail!("--dimensions: {x} m is not on the road (0 .. {length:.1} m)");
+            anyhow::bail!(
+                "--dimensions: {} m is not on the road (0 .. {} m)",
+                short(x),
+                short(length)
+            );
         }
     }
     Ok(s.to_vec())
@@ -123,6 +128,13 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
     let qp = QpChoice::parse(&args.qp)
         .ok_or_else(|| anyhow::anyhow!("--qp: unknown backend \"{}\"", args.qp))?;
     let outcome = pipeline::run_qp(&problem, &scenario.settings()?, qp);
+    for j in outcome.obstacles_beyond_reach(&problem) {
+        eprintln!(
+            "warning: obstacle {j} is beyond the vehicle's reach over the plan (s = {:.1} .. {:.1} m): ignored",
+            problem.s(0),
+            problem.s(problem.n)
+        );
+    }
     let report = Report::new(&name, &problem, &outcome).with_provenance(provenance(
         &args.scenario,
         &scenario,

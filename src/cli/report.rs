@@ -13,6 +13,7 @@ use anyhow::{anyhow, Context, Result};
 use clap::Args;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use tractrix::error::short;
 use tractrix::evaluation::figure::{comparison_figure, comparison_se_chart, k_search_chart};
 use tractrix::evaluation::paper;
 use tractrix::evaluation::tune_k::{UTURN_FAMILY_STRAIGHT, UTURN_FAMILY_WIDTH};
@@ -131,7 +132,8 @@ pub fn run(args: &ReportArgs) -> Result<i32> {
     for &k in &curvatures {
         if !k.is_finite() || k <= 0.0 || k * UTURN_FAMILY_WIDTH >= 1.0 {
             anyhow::bail!(
-                "--curvatures: {k} must be positive and below {}",
+                "--curvatures: {} must be positive and below {}",
+                short(k),
                 1.0 / UTURN_FAMILY_WIDTH
             );
         }

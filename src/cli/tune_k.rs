@@ -5,6 +5,7 @@ use super::write;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use std::path::{Path, PathBuf};
+use tractrix::error::short;
 use tractrix::evaluation::figure::k_search_chart;
 use tractrix::evaluation::paper::paper_k;
 use tractrix::evaluation::tune_k::UTURN_FAMILY_WIDTH;
@@ -141,7 +142,8 @@ pub fn search_input(args: &TuneKArgs) -> Result<SearchInput> {
         for &k in &curv {
             if !k.is_finite() || k <= 0.0 || k * UTURN_FAMILY_WIDTH >= 1.0 {
                 bail!(
-                    "--curvatures: {k} must be positive and below {} (the family's road is {} m wide each side)",
+                    "--curvatures: {} must be positive and below {} (the family's road is {} m wide each side)",
+                    short(k),
                     1.0 / UTURN_FAMILY_WIDTH,
                     UTURN_FAMILY_WIDTH
                 );

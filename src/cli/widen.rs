@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use tractrix::error::short;
 use tractrix::figures::{envelope_polygons, plan_figure, plan_subtitles, units, RoadStyles};
 use tractrix::metrics::ProfileColumn;
 use tractrix::output::{path_csv, Report};
@@ -36,7 +37,7 @@ pub fn run(args: &WidenArgs) -> Result<i32> {
     if !(args.station_step.is_finite() && args.station_step > 0.0) {
         anyhow::bail!(
             "--station-step: must be a positive distance in metres, got {}",
-            args.station_step
+            short(args.station_step)
         );
     }
     let opts = WidenSettings {

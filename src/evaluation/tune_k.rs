@@ -10,7 +10,7 @@
 //! values.
 
 use super::batch::{par_map, Progress};
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 use crate::pipeline;
 use crate::scenario::{InitialSpec, PlannerSpec, RoadSpec, Scenario, SegmentFile, VehicleSpec};
 use crate::sqp::Settings;
@@ -47,10 +47,14 @@ pub fn parse_grid(text: &str) -> Result<Vec<f64>> {
         }
         let (a, b, h) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
         if h <= 0.0 {
-            return Err(bad(format!("step must be positive, got {h}")));
+            return Err(bad(format!("step must be positive, got {}", short(h))));
         }
         if b < a {
-            return Err(bad(format!("stop {b} is below start {a}")));
+            return Err(bad(format!(
+                "stop {} is below start {}",
+                short(b),
+                short(a)
+            )));
         }
         let n = ((b - a) / h + 1e-9).floor() as usize;
         if n > 10_000 {
@@ -67,7 +71,7 @@ pub fn parse_grid(text: &str) -> Result<Vec<f64>> {
         return Err(bad("no K values".into()));
     }
     if let Some(k) = ks.iter().find(|k| !(0.0..=1.0).contains(*k)) {
-        return Err(bad(format!("K must lie in [0, 1], got {k}")));
+        return Err(bad(format!("K must lie in [0, 1], got {}", short(*k))));
     }
     ks.sort_by(f64::total_cmp);
     ks.dedup();

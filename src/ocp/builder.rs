@@ -2,7 +2,9 @@
 //! into a valid [`Problem`]. The TOML loader and library users both build through it, so a
 //! value is checked once, the same way, with an error that names its scenario field.
 
-use super::{Objective, Obstacle, Problem, DEFAULT_MARGIN};
+use super::reach::{self, Rect, MAX_OBSTACLE_DISTANCE};
+use super::{point_spacing, Objective, Obstacle, Problem, DEFAULT_MARGIN};
+use crate::body::outline_points;
 use crate::error::{short, Error, Result};
 use crate::model::{self, MAX_NZ};
 use crate::road::{Road, Widths};
@@ -10,6 +12,12 @@ use crate::vehicle::Vehicle;
 
 /// Largest number of samples a plan may have (memory and time stay bounded).
 pub const MAX_SAMPLES: usize = 200_000;
+
+/// Largest number of body-point samples a plan may have: samples times the constraint points
+/// on the bodies' outlines ([`Problem::body_points`]). A plan's memory grows with them, up to
+/// about 1.8 kB each with the L-infinity objectives (every side point in the epigraph), so a
+/// plan at this size stays under 3 GB; docs/PERFORMANCE.md has the measurements.
+pub const MAX_BODY_POINT_SAMPLES: usize = 1_500_000;
 
 /// The largest |e_psi| the road-aligned model is used at, rad (well below pi/2, where the
 /// model's `1 / cos(e_psi)` has its pole).
@@ -135,18 +143,27 @@ impl ProblemBuilder {
     pub fn build(self) -> Result<Problem> {
         self.vehicle.validate()?;
         self.check_objective()?;
+        // The margin sets the spacing of the body points, which the size check counts.
+        self.check_margin()?;
         let n = self.intervals()?;
         let z0 = self.initial_state_checked()?;
         self.check_kappa()?;
-        self.check_margin()?;
         if self.require_fit {
             narrowest_fits(&self.road.widths, self.vehicle.width, self.margin)?;
         }
-        for (name, ob) in &self.obstacles {
-            validate_obstacle(name, ob, &self.road)?;
-        }
+        let reach = Rect::road_reach(&self.road, &self.vehicle);
+        let obstacles = self
+            .obstacles
+            .iter()
+            .map(|(name, ob)| {
+                Ok(Obstacle {
+                    polygon: validate_obstacle(name, ob, &self.road, &reach)?,
+                    pass: ob.pass,
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
         Ok(Problem {
-            obstacles: self.obstacles.into_iter().map(|(_, o)| o).collect(),
+            obstacles,
             road: self.road,
             vehicle: self.vehicle,
             objective: self.objective,
@@ -164,7 +181,7 @@ impl ProblemBuilder {
         if !self.k.is_finite() || !(0.0..=1.0).contains(&self.k) {
             return Err(Error::invalid(
                 "planner.k",
-                format!("must lie in [0, 1], got {}", self.k),
+                format!("must lie in [0, 1], got {}", short(self.k)),
             ));
         }
         Ok(())
@@ -177,8 +194,9 @@ impl ProblemBuilder {
             return Err(Error::invalid(
                 "planner.start",
                 format!(
-                    "{} m is not a station of the road (0 to {length:.3} m)",
-                    short(self.start)
+                    "{} m is not a station of the road (0 to {} m)",
+                    short(self.start),
+                    short(length)
                 ),
             ));
         }
@@ -196,8 +214,9 @@ impl ProblemBuilder {
                 return Err(Error::invalid(
                     "planner.horizon",
                     format!(
-                        "{} m is longer than the road ahead of the start ({remaining:.3} m)",
-                        short(h)
+                        "{} m is longer than the road ahead of the start ({} m)",
+                        short(h),
+                        short(remaining)
                     ),
                 ))
             }
@@ -208,8 +227,25 @@ impl ProblemBuilder {
             return Err(Error::invalid(
                 "planner.ds",
                 format!(
-                    "{} m over {horizon:.1} m gives {n_f:.0} samples; at most {MAX_SAMPLES} are allowed",
-                    self.ds
+                    "{} m over {} m gives {} samples; at most {MAX_SAMPLES} are allowed",
+                    short(self.ds),
+                    short(horizon),
+                    short(n_f)
+                ),
+            ));
+        }
+        let points = outline_points(&self.vehicle, point_spacing(&self.road, self.margin)).len();
+        let budget = (MAX_BODY_POINT_SAMPLES / points) as f64;
+        if n_f > budget {
+            return Err(Error::invalid(
+                "planner.ds",
+                format!(
+                    "{} m over {} m gives {} samples of {points} body points each; at most {MAX_BODY_POINT_SAMPLES} body-point samples fit the memory a plan may take ({} samples of this vehicle): plan with ds >= {} m or a shorter planner.horizon",
+                    short(self.ds),
+                    short(horizon),
+                    short(n_f),
+                    short(budget),
+                    short((horizon / budget * 1000.0).ceil() / 1000.0)
                 ),
             ));
         }
@@ -217,8 +253,9 @@ impl ProblemBuilder {
             return Err(Error::invalid(
                 "planner.horizon",
                 format!(
-                    "horizon {horizon} m with ds {} m holds fewer than 2 intervals",
-                    self.ds
+                    "horizon {} m with ds {} m holds fewer than 2 intervals",
+                    short(horizon),
+                    short(self.ds)
                 ),
             ));
         }
@@ -236,7 +273,11 @@ impl ProblemBuilder {
         if ds > remaining {
             return Err(Error::invalid(
                 "planner.ds",
-                format!("{ds} m is longer than the road ahead ({remaining:.3} m)"),
+                format!(
+                    "{} m is longer than the road ahead ({} m)",
+                    short(ds),
+                    short(remaining)
+                ),
             ));
         }
         let shortest = shortest_body(&self.vehicle);
@@ -244,8 +285,9 @@ impl ProblemBuilder {
             // A step of a metre or more on a vehicle of ordinary bodies is likely centimetres.
             let hint = if ds >= 1.0 {
                 format!(
-                    "; distances are in metres: was it given in centimetres ({ds} cm = {} m)?",
-                    ds / 100.0
+                    "; distances are in metres: was it given in centimetres ({} cm = {} m)?",
+                    short(ds),
+                    short(ds / 100.0)
                 )
             } else {
                 String::new()
@@ -253,7 +295,9 @@ impl ProblemBuilder {
             return Err(Error::invalid(
                 "planner.ds",
                 format!(
-                    "{ds} m is coarser than a quarter of the shortest body ({shortest:.2} m): the vehicle moves too far between samples to be planned and checked{hint}",
+                    "{} m is coarser than a quarter of the shortest body ({} m): the vehicle moves too far between samples to be planned and checked{hint}",
+                    short(ds),
+                    short(shortest)
                 ),
             ));
         }
@@ -282,7 +326,10 @@ impl ProblemBuilder {
         for (j, &x) in self.initial.iter().enumerate() {
             let field = state_field(j);
             if !x.is_finite() {
-                return Err(Error::invalid(field, format!("must be finite, got {x}")));
+                return Err(Error::invalid(
+                    field,
+                    format!("must be finite, got {}", short(x)),
+                ));
             }
             let (limit, what) = match j {
                 0 => (f64::INFINITY, ""),
@@ -314,7 +361,7 @@ impl ProblemBuilder {
         if !kappa.is_finite() {
             return Err(Error::invalid(
                 "planner.initial.kappa",
-                format!("must be finite, got {kappa}"),
+                format!("must be finite, got {}", short(kappa)),
             ));
         }
         if kappa.abs() > self.vehicle.max_curvature {
@@ -323,7 +370,7 @@ impl ProblemBuilder {
                 format!(
                     "|{}| exceeds vehicle.max_curvature {}",
                     short(kappa),
-                    self.vehicle.max_curvature
+                    short(self.vehicle.max_curvature)
                 ),
             ));
         }
@@ -370,8 +417,12 @@ fn narrowest_fits(widths: &Widths, vehicle_width: f64, margin: f64) -> Result<()
         Error::invalid(
             "road.left_width + road.right_width",
             format!(
-                "{at}{lw} + {rw} = {} m is narrower than vehicle.width {vehicle_width} m plus twice the margin {margin} m",
-                lw + rw
+                "{at}{} + {} = {} m is narrower than vehicle.width {} m plus twice the margin {} m",
+                short(lw),
+                short(rw),
+                short(lw + rw),
+                short(vehicle_width),
+                short(margin)
             ),
         )
     };
@@ -382,15 +433,26 @@ fn narrowest_fits(widths: &Widths, vehicle_width: f64, margin: f64) -> Result<()
         Widths::Constant { .. } => Ok(()),
         Widths::Table { s, left, right } => {
             match (0..s.len()).find(|&j| left[j] + right[j] < need) {
-                Some(j) => Err(narrow(left[j], right[j], format!("at s = {} m, ", s[j]))),
+                Some(j) => Err(narrow(
+                    left[j],
+                    right[j],
+                    format!("at s = {} m, ", short(s[j])),
+                )),
                 None => Ok(()),
             }
         }
     }
 }
 
-/// Checks an obstacle's polygon: enough finite vertices, an extent, simple, on the road.
-fn validate_obstacle(name: &str, ob: &Obstacle, road: &Road) -> Result<()> {
+/// Checks an obstacle's polygon (enough finite vertices within [`MAX_OBSTACLE_DISTANCE`] of
+/// what the vehicle can reach, an extent, simple, on the road) and returns its part within
+/// `reach`.
+fn validate_obstacle(
+    name: &str,
+    ob: &Obstacle,
+    road: &Road,
+    reach: &Rect,
+) -> Result<Vec<[f64; 2]>> {
     let field = format!("{name}.polygon");
     if ob.polygon.len() < 3 {
         return Err(Error::invalid(
@@ -399,15 +461,35 @@ fn validate_obstacle(name: &str, ob: &Obstacle, road: &Road) -> Result<()> {
         ));
     }
     for (k, p) in ob.polygon.iter().enumerate() {
+        let vertex = format!("[{}, {}]", short(p[0]), short(p[1]));
         if !p[0].is_finite() || !p[1].is_finite() {
             return Err(Error::invalid(
                 format!("{name}.polygon[{k}]"),
-                format!("vertex must be finite, got [{}, {}]", p[0], p[1]),
+                format!("vertex must be finite, got {vertex}"),
+            ));
+        }
+        let d = reach.distance(*p);
+        if d > MAX_OBSTACLE_DISTANCE {
+            return Err(Error::invalid(
+                format!("{name}.polygon[{k}]"),
+                format!(
+                    "vertex {vertex} lies {} m from the road; at most {} m is accepted (no place on Earth is that far: are the units or the coordinate frame wrong?)",
+                    short(d),
+                    short(MAX_OBSTACLE_DISTANCE)
+                ),
             ));
         }
     }
+    // The shape is judged relative to the road, where the coordinates are small enough that
+    // areas cannot overflow.
+    let c = reach.centre();
     let poly = geo::Polygon::new(
-        geo::LineString::from(ob.polygon.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>()),
+        geo::LineString::from(
+            ob.polygon
+                .iter()
+                .map(|p| (p[0] - c[0], p[1] - c[1]))
+                .collect::<Vec<_>>(),
+        ),
         vec![],
     );
     // Degenerate means no extent at all (collinear or repeated vertices): the convex hull
@@ -429,13 +511,14 @@ fn validate_obstacle(name: &str, ob: &Obstacle, road: &Road) -> Result<()> {
     if poly.unsigned_area() < 1e-6 {
         return Err(Error::invalid(field, "has zero area"));
     }
-    if !on_road(&ob.polygon, road) {
+    let within = reach::clip(&ob.polygon, reach);
+    if !on_road(&within, road) {
         return Err(Error::invalid(
             field,
             "lies entirely outside the road (no part of it between the road edges)",
         ));
     }
-    Ok(())
+    Ok(within)
 }
 
 /// True when some part of the polygon lies between the road edges.

@@ -6,10 +6,13 @@
 //! densified outline. Each obstacle then raises the lower bound (passed on its left) or lowers
 //! the upper bound (passed on its right) over its `s` extent, dilated by the spacing of the
 //! body points so that a body side cannot slip past an obstacle corner between two of its
-//! points.
+//! points. Each polygon is first cut to the box around the corridor's stretch of road
+//! ([`super::reach`]), so that an obstacle's size costs nothing beyond that box.
 
+use super::reach::{self, Rect, CORRIDOR_CLEARANCE};
 use super::{Obstacle, Problem};
 use crate::road::Road;
+use crate::vehicle::Vehicle;
 
 /// Side of an obstacle on which the vehicle passes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -33,6 +36,8 @@ impl Side {
 /// What the corridor made of one obstacle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObstacleInfo {
+    /// Index of the obstacle in the problem.
+    pub index: usize,
     /// Arc-length extent of the obstacle.
     pub s_min: f64,
     /// Arc-length extent of the obstacle.
@@ -57,7 +62,8 @@ pub struct Corridor {
     /// Which constraint sets each bound: `None` for the road edge, `Some(j)` for obstacle j.
     upper_src: Vec<Option<usize>>,
     lower_src: Vec<Option<usize>>,
-    /// Per-obstacle summary.
+    /// Per-obstacle summary, for the obstacles with a part within the corridor's reach (the
+    /// others set no bound).
     pub obstacles: Vec<ObstacleInfo>,
     margin: f64,
     /// Range-query tables of the bounds: the smallest upper and the largest lower bound.
@@ -88,9 +94,7 @@ pub struct Bounds {
 impl Corridor {
     /// Builds the corridor of a problem over the arc lengths its body points can reach.
     pub fn new(problem: &Problem) -> Corridor {
-        let v = &problem.vehicle;
-        let behind = v.overall_length() + 10.0;
-        let ahead = v.wheelbase + v.front_overhang + 10.0;
+        let (behind, ahead) = reach_along(&problem.vehicle);
         let s_lo = problem.s0 - behind;
         let s_hi = problem.s(problem.n) + ahead;
         Self::build(
@@ -131,9 +135,11 @@ impl Corridor {
         }
         let mut upper_src = vec![None; n];
         let mut lower_src = vec![None; n];
+        let (wl, wr) = road.widths.max();
+        let reach = Rect::around_line(road, s_lo, s_hi, wl.max(wr) + CORRIDOR_CLEARANCE);
         let mut infos = Vec::with_capacity(obstacles.len());
         for (idx, ob) in obstacles.iter().enumerate() {
-            let cols = obstacle_columns(road, &ob.polygon, s_lo, n);
+            let cols = obstacle_columns(road, &reach::clip(&ob.polygon, &reach), s_lo, n);
             let Some((j_min, j_max)) = cols.iter().enumerate().fold(None, |acc, (j, c)| {
                 c.map(|_| match acc {
                     None => (j, j),
@@ -190,6 +196,7 @@ impl Corridor {
                 }
             }
             infos.push(ObstacleInfo {
+                index: idx,
                 s_min: s_lo + j_min as f64 * GRID,
                 s_max: s_lo + j_max as f64 * GRID,
                 e_min: e_lo,
@@ -279,6 +286,15 @@ impl Corridor {
     pub fn margin(&self) -> f64 {
         self.margin
     }
+}
+
+/// How far behind sample 0 and ahead of the last sample the body points of a plan reach
+/// along the road, m (the overall length behind unit 1's axle, its front ahead, 10 m more).
+pub(crate) fn reach_along(v: &Vehicle) -> (f64, f64) {
+    (
+        v.overall_length() + 10.0,
+        v.wheelbase + v.front_overhang + 10.0,
+    )
 }
 
 /// For each grid column `s_lo + j GRID`, the interval of lateral offsets that the obstacle

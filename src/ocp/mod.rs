@@ -5,11 +5,15 @@
 mod builder;
 mod corridor;
 mod evaluate;
+mod reach;
 
 pub(crate) use builder::on_road;
-pub use builder::{ProblemBuilder, MAX_HEADING_ERROR, MAX_JOINT_ANGLE, MAX_SAMPLES};
+pub use builder::{
+    ProblemBuilder, MAX_BODY_POINT_SAMPLES, MAX_HEADING_ERROR, MAX_JOINT_ANGLE, MAX_SAMPLES,
+};
 pub use corridor::{Bounds, Corridor, ObstacleInfo, Side};
 pub use evaluate::{Evaluation, Evaluator, PointRecord, SideRange};
+pub use reach::MAX_OBSTACLE_DISTANCE;
 
 use crate::body::{outline_points, BodyPoint};
 use crate::model::{Model, State};
@@ -103,7 +107,8 @@ pub struct Problem {
     pub road: Road,
     /// The vehicle.
     pub vehicle: Vehicle,
-    /// Obstacles.
+    /// Obstacles; [`Problem::builder`] keeps of each polygon the part a vehicle on the road
+    /// can reach (the rest cannot touch a body).
     pub obstacles: Vec<Obstacle>,
     /// Objective.
     pub objective: Objective,
@@ -163,6 +168,11 @@ pub fn point_spacing(road: &Road, margin: f64) -> f64 {
             }
         }
     }
-    let d = (4.0 * r_min * margin).sqrt();
+    // Without a curve no side bulges, whatever the margin (and 0 * inf is no spacing).
+    let d = if r_min.is_finite() {
+        (4.0 * r_min * margin).sqrt()
+    } else {
+        f64::INFINITY
+    };
     d.clamp(0.2, 1.0)
 }

@@ -76,7 +76,7 @@ impl<'a> RoadFrame<'a> {
         if let Some(j) = headings.iter().position(|t| !t.is_finite()) {
             return Err(Error::invalid(
                 format!("pose.headings[{j}]"),
-                format!("must be finite, got {}", headings[j]),
+                format!("must be finite, got {}", short(headings[j])),
             ));
         }
         let p = [x, y];

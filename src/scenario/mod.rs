@@ -21,7 +21,7 @@ pub use source::xodr::{parse_edges, parse_route, XodrRoad, XodrSource};
 pub use source::{RoadSource, SourceRoad};
 pub use widths::{road_widths, WidthSpec};
 
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 use crate::ocp::{Objective, Obstacle, Problem, Side, DEFAULT_MARGIN};
 use crate::road::{Road, SegmentSpec};
 use crate::sqp::Settings;
@@ -326,8 +326,8 @@ impl Scenario {
         if self.planner.ds > 1.0 {
             out.push(format!(
                 "planner.ds = {} m is coarse (above 1 m): body points are constrained only at the samples; was it meant in centimetres ({} m)?",
-                self.planner.ds,
-                self.planner.ds / 100.0
+                short(self.planner.ds),
+                short(self.planner.ds / 100.0)
             ));
         }
         out
@@ -346,7 +346,10 @@ impl Scenario {
         match self.planner.max_time {
             Some(t) if !t.is_finite() || t <= 0.0 => Err(Error::invalid(
                 "planner.max_time",
-                format!("must be a positive finite time in seconds, got {t}"),
+                format!(
+                    "must be a positive finite time in seconds, got {}",
+                    short(t)
+                ),
             )),
             t => Ok(t),
         }

@@ -11,7 +11,7 @@
 //! represents the two piecewise-linear functions exactly (each is linear between consecutive
 //! union stations).
 
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::ser::{SerializeSeq, Serializer};
 use serde::{Deserialize, Serialize};
@@ -127,7 +127,9 @@ impl Profile {
                             return Err(Error::invalid(
                                 at,
                                 format!(
-                                    "station s = {s} is not greater than the previous station's s = {prev} (stations must be in increasing s)"
+                                    "station s = {} is not greater than the previous station's s = {} (stations must be in increasing s)",
+                                    short(s),
+                                    short(prev)
                                 ),
                             ));
                         }
@@ -175,7 +177,7 @@ fn positive_width(field: &str, w: f64) -> Result<()> {
     } else {
         Err(Error::invalid(
             field,
-            format!("must be a positive finite width, got {w}"),
+            format!("must be a positive finite width, got {}", short(w)),
         ))
     }
 }

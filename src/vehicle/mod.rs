@@ -317,7 +317,8 @@ impl Vehicle {
                 "vehicle.max_curvature",
                 format!(
                     "{} 1/m means a steering angle above 84 degrees for wheelbase {} m",
-                    self.max_curvature, self.wheelbase
+                    short(self.max_curvature),
+                    short(self.wheelbase)
                 ),
             ));
         }

@@ -60,7 +60,7 @@ mod smooth;
 mod widths;
 
 use super::{Frame, ReferenceLine, Road, Segment, Widths};
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 
 /// One sample of a centre line to fit, in the direction of travel.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -301,9 +301,9 @@ fn raw_samples(line: &CentreLine) -> Result<Vec<Raw>> {
         return Err(Error::invalid(
             "route",
             format!(
-                "the route is too short to plan on ({} samples, {:.4} m)",
+                "the route is too short to plan on ({} samples, {} m)",
                 n,
-                line.length()
+                short(line.length())
             ),
         ));
     }
@@ -323,7 +323,7 @@ fn raw_samples(line: &CentreLine) -> Result<Vec<Raw>> {
             if vals.iter().any(|v| !v.is_finite()) {
                 return Err(Error::invalid(
                     "route",
-                    format!("sample {i} (s {:.3} m) has a non-finite value", p.s),
+                    format!("sample {i} (s {} m) has a non-finite value", short(p.s)),
                 ));
             }
             Ok(Raw {

@@ -21,7 +21,7 @@
 
 use super::super::fit::{fit_road, CentreLine, CentreSample, FitOptions, FittedRoad};
 use super::super::polyline::{distance_to, ray_distance, thin, unwrap_near, Spline};
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 use tractrix_commonroad::{Point, Route};
 
 /// Smallest distance between centre vertices kept for the spline, m.
@@ -79,8 +79,8 @@ pub fn road_from_lanelets(
         return Err(Error::invalid(
             "road.lanelets",
             format!(
-                "the route's centre line is too short to plan on ({:.3} m)",
-                route.length()
+                "the route's centre line is too short to plan on ({} m)",
+                short(route.length())
             ),
         ));
     }

@@ -2,7 +2,7 @@
 //! `[s, width]` stations) and `segments`.
 
 use super::{RoadSpec, SourceRoad};
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 use crate::road::source::segments::road_from_segments;
 use crate::road::{SegmentSpec, Widths};
 use crate::scenario::{finite, road_widths};
@@ -30,10 +30,10 @@ impl Segments {
             return Err(Error::invalid(
                 "road.heading",
                 format!(
-                    "{} rad is more than a full turn; headings are in radians: was it given in degrees ({} deg = {:.4} rad)?",
-                    r.heading,
-                    r.heading,
-                    r.heading.to_radians()
+                    "{} rad is more than a full turn; headings are in radians: was it given in degrees ({} deg = {} rad)?",
+                    short(r.heading),
+                    short(r.heading),
+                    short(r.heading.to_radians())
                 ),
             ));
         }
@@ -52,7 +52,7 @@ impl Segments {
             if !len.is_finite() || len <= 0.0 {
                 return Err(Error::invalid(
                     format!("road.segments[{j}].length"),
-                    format!("must be a positive finite length, got {len}"),
+                    format!("must be a positive finite length, got {}", short(len)),
                 ));
             }
             let (k0, k1) = spec.curvatures();
@@ -60,7 +60,7 @@ impl Segments {
                 if !k.is_finite() {
                     return Err(Error::invalid(
                         format!("road.segments[{j}].{name}"),
-                        format!("must be finite, got {k}"),
+                        format!("must be finite, got {}", short(k)),
                     ));
                 }
             }
@@ -73,8 +73,10 @@ impl Segments {
                     return Err(Error::invalid(
                         format!("road.segments[{j}]"),
                         format!(
-                            "curvature {k} 1/m (radius {:.3} m) is tighter than the road's {side} {inner} m: the edge on the inside would pass through the centre of curvature (need |curvature| * width < 1)",
-                            1.0 / k.abs()
+                            "curvature {} 1/m (radius {} m) is tighter than the road's {side} {} m: the edge on the inside would pass through the centre of curvature (need |curvature| * width < 1)",
+                            short(k),
+                            short(1.0 / k.abs()),
+                            short(inner)
                         ),
                     ));
                 }

@@ -22,7 +22,7 @@
 //! and `segments` must not be given with `xodr`.
 
 use super::{RoadSource, RoadSpec, SourceRoad};
-use crate::error::{Error, Result};
+use crate::error::{short, Error, Result};
 use crate::road::fit::{FitOptions, FittedRoad};
 use crate::road::source::opendrive::road_from_route;
 use crate::road::Road;
@@ -257,7 +257,7 @@ impl XodrSource {
                 if !x.is_finite() || x < 0.0 || (name == "road.length" && x <= 0.0) {
                     return Err(Error::invalid(
                         name,
-                        format!("must be a finite distance > 0, got {x}"),
+                        format!("must be a finite distance > 0, got {}", short(x)),
                     ));
                 }
             }
