@@ -456,6 +456,7 @@ fn finish_diagnosis(
 ) -> Vec<Diagnosis> {
     let mut out = group(items);
     out.extend(curvature_diagnosis(problem, solution, &out));
+    let mut out = measured_only(out);
     out.sort_by(|a, b| {
         a.s_start
             .total_cmp(&b.s_start)
@@ -507,13 +508,12 @@ fn group(mut items: Vec<(String, String, f64, f64)>) -> Vec<Diagnosis> {
                 if d.constraint == constraint && d.body == body && s - d.s_end <= STRETCH_GAP =>
             {
                 d.s_end = d.s_end.max(s);
-                // Keep a non-finite amount (unmeasurable) rather than hiding it behind max.
-                d.violation = if d.violation.is_finite() && amount.is_finite() {
-                    d.violation.max(amount)
-                } else if amount.is_finite() {
-                    d.violation
-                } else {
-                    amount
+                // A measured amount replaces an unmeasured (non-finite) one, see
+                // `measured_only`.
+                d.violation = match (d.violation.is_finite(), amount.is_finite()) {
+                    (true, true) => d.violation.max(amount),
+                    (false, true) => amount,
+                    _ => d.violation,
                 };
             }
             _ => out.push(Diagnosis {
@@ -526,6 +526,28 @@ fn group(mut items: Vec<(String, String, f64, f64)>) -> Vec<Diagnosis> {
         }
     }
     out
+}
+
+/// The stretches with a measured violation. A non-finite amount is one the check could not
+/// measure: a body point so far off the road that it has no foot point leaves the edges near
+/// it unproved, not violated by any amount known. Where the diagnosis names measured
+/// violations (on a curve tighter than the vehicle can turn, the `curvature` entry and the
+/// edges the plan leaves), those say what is wrong and the unmeasured stretches are left to
+/// the check's own failure list; a diagnosis of nothing but such stretches keeps them with
+/// the one amount known for sure, 0.
+fn measured_only(out: Vec<Diagnosis>) -> Vec<Diagnosis> {
+    if out.iter().any(|d| d.violation.is_finite()) {
+        return out
+            .into_iter()
+            .filter(|d| d.violation.is_finite())
+            .collect();
+    }
+    out.into_iter()
+        .map(|d| Diagnosis {
+            violation: 0.0,
+            ..d
+        })
+        .collect()
 }
 
 /// `curvature` entries: stretches where the road curves tighter than `max_curvature`, the plan

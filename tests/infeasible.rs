@@ -124,6 +124,60 @@ fn tight_curve_names_the_curvature_limit() {
     );
 }
 
+/// A curve tighter than the vehicle can turn: the check cannot place the trailer's far side in
+/// the road's frame, and such unmeasured stretches never appear as infinite (`null` in
+/// `report.json`) violations; `tractrix plan` names the curvature stretch, the road's
+/// curvature and the vehicle's limit.
+#[test]
+fn a_curve_beyond_the_curvature_limit_is_diagnosed_with_finite_amounts() {
+    for name in ["blocked-road", "narrow-curve", "tight-curve"] {
+        let o = plan(name);
+        assert!(
+            o.diagnosis.iter().all(|d| d.violation.is_finite()),
+            "{name}: {}",
+            show(&o)
+        );
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("infeasible")
+        .join("tight");
+    let (code, out) = cli(&[
+        "plan",
+        "--builtin",
+        "tight-curve",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{out}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).expect("report"))
+            .expect("json");
+    let diagnosis = report["diagnosis"].as_array().expect("diagnosis");
+    assert!(!diagnosis.is_empty());
+    for d in diagnosis {
+        let v = d["violation"].as_f64();
+        assert!(v.is_some_and(f64::is_finite), "{d}");
+    }
+    let curvature: Vec<_> = diagnosis
+        .iter()
+        .filter(|d| d["constraint"] == "curvature")
+        .collect();
+    assert_eq!(curvature.len(), 1, "{out}");
+    // The arc: s = 5 .. 5 + (pi/2) / 0.2.
+    let end = curvature[0]["s_end"].as_f64().expect("s_end");
+    assert!((end - (5.0 + 0.5 * PI / 0.2)).abs() < 0.2, "{out}");
+    assert!(
+        out.contains(
+            "the road curves tighter than the vehicle can turn over s = 5.0 .. 12.8 m: road curvature up to 0.200 1/m (radius 5.00 m) against vehicle.max_curvature 0.100 1/m"
+        ),
+        "{out}"
+    );
+    assert!(
+        !out.contains("could not be measured") && !out.contains("inf "),
+        "{out}"
+    );
+}
+
 fn cli(args: &[&str]) -> (i32, String) {
     let out = Command::new(BIN).args(args).output().expect("run tractrix");
     (

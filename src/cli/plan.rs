@@ -104,15 +104,41 @@ fn say(line: &str) {
     let _ = writeln!(std::io::stdout(), "{line}");
 }
 
-/// A diagnosis amount as printed: never `inf` or `0.000`.
+/// A diagnosis amount as printed (always finite): never `0.000`.
 fn amount(v: f64, unit: &str) -> String {
-    if !v.is_finite() {
-        "an amount that could not be measured (a body left the road's frame)".into()
-    } else if v < 0.0005 {
+    if v < 0.0005 {
         format!("less than 0.001 {unit}")
     } else {
         format!("{v:.3} {unit}")
     }
+}
+
+/// What a `curvature` entry means: the road curves tighter than the vehicle can turn over
+/// its stretch; the road's curvature there against the vehicle's limit.
+fn too_tight(problem: &tractrix::ocp::Problem, d: &pipeline::Diagnosis) -> String {
+    let m = 200;
+    let road = (0..=m)
+        .map(|j| {
+            let s = d.s_start + (d.s_end - d.s_start) * j as f64 / m as f64;
+            problem.road.line.kappa(s).abs()
+        })
+        .fold(0.0, f64::max);
+    let limit = problem.vehicle.max_curvature;
+    let raise = if d.violation >= 0.0005 {
+        format!(
+            "with these widths the limit would have to rise by {:.3} 1/m",
+            d.violation
+        )
+    } else {
+        "a steady turn at the limit would fit: the way into the curve (vehicle.max_curvature_rate) binds".into()
+    };
+    format!(
+        "  the road curves tighter than the vehicle can turn over s = {:.1} .. {:.1} m: road curvature up to {road:.3} 1/m (radius {:.2} m) against vehicle.max_curvature {limit:.3} 1/m (radius {:.2} m); {raise}",
+        d.s_start,
+        d.s_end,
+        1.0 / road,
+        1.0 / limit
+    )
 }
 
 pub fn run(args: &PlanArgs) -> Result<i32> {
@@ -256,6 +282,13 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
                 dir.display()
             )),
         }
+        for d in outcome
+            .diagnosis
+            .iter()
+            .filter(|d| d.constraint == "curvature")
+        {
+            say(&too_tight(&problem, d));
+        }
         for (side, c) in [("left", "road_left"), ("right", "road_right")] {
             let need = outcome
                 .diagnosis
@@ -263,10 +296,8 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
                 .filter(|d| d.constraint == c)
                 .map(|d| d.violation)
                 .fold(0.0, f64::max);
-            if need.is_finite() && need >= 0.0005 {
+            if need >= 0.0005 {
                 say(&format!("  the drivable area would have to be {need:.3} m wider on the {side} (margin included; sufficient, not least: see `tractrix widen`)"));
-            } else if !need.is_finite() {
-                say(&format!("  the drivable area is too narrow on the {side} by an amount that could not be measured"));
             }
         }
     }
