@@ -139,7 +139,9 @@ impl ProblemBuilder {
     }
 
     /// The problem, every value checked; the error names the scenario field
-    /// (`planner.ds`, `planner.initial.e_y`, `obstacles[2].polygon`, ...) and the value.
+    /// (`planner.ds`, `planner.initial.e_y`, `obstacles[2].polygon`, ...) and the value. Each
+    /// obstacle keeps the part of its polygon that a vehicle on the road can reach (the same
+    /// polygon when all of it lies within reach).
     pub fn build(self) -> Result<Problem> {
         self.vehicle.validate()?;
         self.check_objective()?;
@@ -151,17 +153,7 @@ impl ProblemBuilder {
         if self.require_fit {
             narrowest_fits(&self.road.widths, self.vehicle.width, self.margin)?;
         }
-        let reach = Rect::road_reach(&self.road, &self.vehicle);
-        let obstacles = self
-            .obstacles
-            .iter()
-            .map(|(name, ob)| {
-                Ok(Obstacle {
-                    polygon: validate_obstacle(name, ob, &self.road, &reach)?,
-                    pass: ob.pass,
-                })
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let obstacles = self.obstacles_within_reach()?;
         Ok(Problem {
             obstacles,
             road: self.road,
@@ -175,6 +167,24 @@ impl ProblemBuilder {
             kappa0: self.kappa0,
             margin: self.margin,
         })
+    }
+
+    /// The obstacles, checked, each cut to what a vehicle on the road can reach.
+    fn obstacles_within_reach(&self) -> Result<Vec<Obstacle>> {
+        if self.obstacles.is_empty() {
+            // A replan builds a window problem every cycle: no box to fit to the road then.
+            return Ok(Vec::new());
+        }
+        let reach = Rect::road_reach(&self.road, &self.vehicle);
+        self.obstacles
+            .iter()
+            .map(|(name, ob)| {
+                Ok(Obstacle {
+                    polygon: validate_obstacle(name, ob, &self.road, &reach)?,
+                    pass: ob.pass,
+                })
+            })
+            .collect()
     }
 
     fn check_objective(&self) -> Result<()> {
