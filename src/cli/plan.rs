@@ -4,6 +4,7 @@ use super::{write, PlanArgs, ScenarioArgs, EXIT_NOT_OPTIMAL};
 use anyhow::{Context, Result};
 use std::io::Write as _;
 use std::path::Path;
+use tractrix::error::short;
 use tractrix::figures::{plan_figure_with, profiles_figure, PlanFigureOptions};
 use tractrix::output::{path_csv, Provenance, Report, RoadSource, RunSettings};
 use tractrix::pipeline;
@@ -24,7 +25,11 @@ pub const RESOLVED_SCENARIO_FILE: &str = "scenario.resolved.toml";
 fn dimension_stations(s: &[f64], length: f64) -> Result<Vec<f64>> {
     for &x in s {
         if !x.is_finite() || x < 0.0 || x > length {
-            anyhow::bail!("--dimensions: {x} m is not on the road (0 .. {length:.1} m)");
+            anyhow::bail!(
+                "--dimensions: {} m is not on the road (0 .. {} m)",
+                short(x),
+                short(length)
+            );
         }
     }
     Ok(s.to_vec())
@@ -99,15 +104,41 @@ fn say(line: &str) {
     let _ = writeln!(std::io::stdout(), "{line}");
 }
 
-/// A diagnosis amount as printed: never `inf` or `0.000`.
+/// A diagnosis amount as printed (always finite): never `0.000`.
 fn amount(v: f64, unit: &str) -> String {
-    if !v.is_finite() {
-        "an amount that could not be measured (a body left the road's frame)".into()
-    } else if v < 0.0005 {
+    if v < 0.0005 {
         format!("less than 0.001 {unit}")
     } else {
         format!("{v:.3} {unit}")
     }
+}
+
+/// What a `curvature` entry means: the road curves tighter than the vehicle can turn over
+/// its stretch; the road's curvature there against the vehicle's limit.
+fn too_tight(problem: &tractrix::ocp::Problem, d: &pipeline::Diagnosis) -> String {
+    let m = 200;
+    let road = (0..=m)
+        .map(|j| {
+            let s = d.s_start + (d.s_end - d.s_start) * j as f64 / m as f64;
+            problem.road.line.kappa(s).abs()
+        })
+        .fold(0.0, f64::max);
+    let limit = problem.vehicle.max_curvature;
+    let raise = if d.violation >= 0.0005 {
+        format!(
+            "with these widths the limit would have to rise by {:.3} 1/m",
+            d.violation
+        )
+    } else {
+        "a steady turn at the limit would fit: the way into the curve (vehicle.max_curvature_rate) binds".into()
+    };
+    format!(
+        "  the road curves tighter than the vehicle can turn over s = {:.1} .. {:.1} m: road curvature up to {road:.3} 1/m (radius {:.2} m) against vehicle.max_curvature {limit:.3} 1/m (radius {:.2} m); {raise}",
+        d.s_start,
+        d.s_end,
+        1.0 / road,
+        1.0 / limit
+    )
 }
 
 pub fn run(args: &PlanArgs) -> Result<i32> {
@@ -123,6 +154,13 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
     let qp = QpChoice::parse(&args.qp)
         .ok_or_else(|| anyhow::anyhow!("--qp: unknown backend \"{}\"", args.qp))?;
     let outcome = pipeline::run_qp(&problem, &scenario.settings()?, qp);
+    for j in outcome.obstacles_beyond_reach(&problem) {
+        eprintln!(
+            "warning: obstacle {j} is beyond the vehicle's reach over the plan (s = {:.1} .. {:.1} m): ignored",
+            problem.s(0),
+            problem.s(problem.n)
+        );
+    }
     let report = Report::new(&name, &problem, &outcome).with_provenance(provenance(
         &args.scenario,
         &scenario,
@@ -244,6 +282,13 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
                 dir.display()
             )),
         }
+        for d in outcome
+            .diagnosis
+            .iter()
+            .filter(|d| d.constraint == "curvature")
+        {
+            say(&too_tight(&problem, d));
+        }
         for (side, c) in [("left", "road_left"), ("right", "road_right")] {
             let need = outcome
                 .diagnosis
@@ -251,10 +296,8 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
                 .filter(|d| d.constraint == c)
                 .map(|d| d.violation)
                 .fold(0.0, f64::max);
-            if need.is_finite() && need >= 0.0005 {
+            if need >= 0.0005 {
                 say(&format!("  the drivable area would have to be {need:.3} m wider on the {side} (margin included; sufficient, not least: see `tractrix widen`)"));
-            } else if !need.is_finite() {
-                say(&format!("  the drivable area is too narrow on the {side} by an amount that could not be measured"));
             }
         }
     }
