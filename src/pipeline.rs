@@ -25,6 +25,15 @@ pub struct Diagnosis {
     /// By how much the constraint must be relaxed, m (1/m for curvature limits); the
     /// planner's safety margin included.
     pub violation: f64,
+    /// False when the check found the constraint violated but could not say by how much (a
+    /// body point so far off the road that it has no foot point): `violation` is then 0, a
+    /// lower bound. Written to `report.json` only when false.
+    #[serde(skip_serializing_if = "is_true")]
+    pub measured: bool,
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 /// How a plan run ended (`report.json` `status`): the SQP's verdict, checked independently.
@@ -522,6 +531,7 @@ fn group(mut items: Vec<(String, String, f64, f64)>) -> Vec<Diagnosis> {
                 s_start: s,
                 s_end: s,
                 violation: amount,
+                measured: true,
             }),
         }
     }
@@ -533,8 +543,8 @@ fn group(mut items: Vec<(String, String, f64, f64)>) -> Vec<Diagnosis> {
 /// it unproved, not violated by any amount known. Where the diagnosis names measured
 /// violations (on a curve tighter than the vehicle can turn, the `curvature` entry and the
 /// edges the plan leaves), those say what is wrong and the unmeasured stretches are left to
-/// the check's own failure list; a diagnosis of nothing but such stretches keeps them with
-/// the one amount known for sure, 0.
+/// the check's own failure list; a diagnosis of nothing but such stretches keeps them, marked
+/// not measured, with the one amount known for sure, 0.
 fn measured_only(out: Vec<Diagnosis>) -> Vec<Diagnosis> {
     if out.iter().any(|d| d.violation.is_finite()) {
         return out
@@ -545,6 +555,7 @@ fn measured_only(out: Vec<Diagnosis>) -> Vec<Diagnosis> {
     out.into_iter()
         .map(|d| Diagnosis {
             violation: 0.0,
+            measured: false,
             ..d
         })
         .collect()
@@ -610,7 +621,42 @@ fn curvature_diagnosis(
             s_start: s0,
             s_end: s1,
             violation: (needed - kmax).max(0.0),
+            measured: true,
         });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(constraint: &str, violation: f64) -> Diagnosis {
+        Diagnosis {
+            constraint: constraint.into(),
+            body: "trailer".into(),
+            s_start: 1.0,
+            s_end: 2.0,
+            violation,
+            measured: true,
+        }
+    }
+
+    /// Unmeasured (non-finite) stretches give way to measured ones; alone, they stay, marked
+    /// not measured with the lower bound 0, and report.json says so.
+    #[test]
+    fn a_diagnosis_holds_only_finite_amounts() {
+        let mixed = measured_only(vec![
+            entry("road_left", f64::INFINITY),
+            entry("curvature", 0.02),
+        ]);
+        assert_eq!(mixed, vec![entry("curvature", 0.02)]);
+        let alone = measured_only(vec![entry("road_left", f64::NAN)]);
+        assert_eq!(alone.len(), 1);
+        assert_eq!((alone[0].violation, alone[0].measured), (0.0, false));
+        let json = serde_json::to_string(&alone[0]).unwrap();
+        assert!(json.contains("\"violation\":0.0") && json.contains("\"measured\":false"));
+        let json = serde_json::to_string(&mixed[0]).unwrap();
+        assert!(!json.contains("measured"), "{json}");
+    }
 }

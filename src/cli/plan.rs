@@ -260,7 +260,11 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
                 d.body,
                 d.s_start,
                 d.s_end,
-                amount(d.violation, unit)
+                if d.measured {
+                    amount(d.violation, unit)
+                } else {
+                    "an amount the check could not measure (a body leaves the road's frame)".into()
+                }
             ));
         }
         match plan_file {
