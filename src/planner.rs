@@ -56,7 +56,10 @@ impl PlannerSettings {
             if !t.is_finite() || t <= 0.0 {
                 return Err(Error::invalid(
                     "settings.sqp.max_time",
-                    format!("must be a positive finite time in seconds, got {t}"),
+                    format!(
+                        "must be a positive finite time in seconds, got {}",
+                        short(t)
+                    ),
                 ));
             }
         }
@@ -155,7 +158,7 @@ impl Planner {
                     "s = {} m leaves {} m of road, less than two intervals of {} m: the road ends here",
                     short(s),
                     short(remaining.max(0.0)),
-                    p.ds
+                    short(p.ds)
                 ),
             ));
         }

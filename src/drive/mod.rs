@@ -168,7 +168,7 @@ impl DriveSettings {
             if !(r.is_finite() && r > 0.0) {
                 return Err(Error::invalid(
                     field("reveal"),
-                    format!("must be a positive distance in metres, got {r}"),
+                    format!("must be a positive distance in metres, got {}", short(r)),
                 ));
             }
         }
@@ -176,7 +176,7 @@ impl DriveSettings {
             if !(t.is_finite() && t > 0.0) {
                 return Err(Error::invalid(
                     field("max-time"),
-                    format!("must be a positive time in seconds, got {t}"),
+                    format!("must be a positive time in seconds, got {}", short(t)),
                 ));
             }
         }
