@@ -63,9 +63,9 @@ fn clothoid_matches_independent_quadrature() {
     }
 }
 
-#[test]
-fn joints_are_continuous_to_1e9() {
-    let specs = [
+/// A line, a clothoid into a curve and an arc of that curve.
+fn entry_into_a_curve() -> Vec<SegmentSpec> {
+    vec![
         SegmentSpec::Line { length: 12.3 },
         SegmentSpec::Clothoid {
             length: 15.0,
@@ -76,17 +76,26 @@ fn joints_are_continuous_to_1e9() {
             length: 30.0,
             curvature: 0.07,
         },
-        SegmentSpec::Clothoid {
-            length: 20.0,
-            curvature_start: 0.07,
-            curvature_end: -0.04,
-        },
-        SegmentSpec::Arc {
-            length: 25.0,
-            curvature: -0.04,
-        },
-        SegmentSpec::Line { length: 5.0 },
-    ];
+    ]
+}
+
+#[test]
+fn joints_are_continuous_to_1e9() {
+    let specs: Vec<SegmentSpec> = entry_into_a_curve()
+        .into_iter()
+        .chain([
+            SegmentSpec::Clothoid {
+                length: 20.0,
+                curvature_start: 0.07,
+                curvature_end: -0.04,
+            },
+            SegmentSpec::Arc {
+                length: 25.0,
+                curvature: -0.04,
+            },
+            SegmentSpec::Line { length: 5.0 },
+        ])
+        .collect();
     let line = ReferenceLine::new((0.0, 0.0), 0.4, &specs);
     let mut s = 0.0;
     for spec in &specs[..specs.len() - 1] {
@@ -106,17 +115,8 @@ fn joints_are_continuous_to_1e9() {
 /// and its heading on every kind of piece, on the extensions and on an arc of 5 km radius.
 #[test]
 fn frame_tangent_matches_frame() {
-    let specs = [
-        SegmentSpec::Line { length: 12.3 },
-        SegmentSpec::Clothoid {
-            length: 15.0,
-            curvature_start: 0.0,
-            curvature_end: 0.07,
-        },
-        SegmentSpec::Arc {
-            length: 30.0,
-            curvature: 0.07,
-        },
+    let mut specs = entry_into_a_curve();
+    specs.extend([
         SegmentSpec::Arc {
             length: 40.0,
             curvature: -2e-4,
@@ -125,7 +125,7 @@ fn frame_tangent_matches_frame() {
             length: 25.0,
             curvature: -0.2,
         },
-    ];
+    ]);
     let line = ReferenceLine::new((310.0, -42.0), 2.9, &specs);
     let mut s = -5.0;
     while s < line.length() + 5.0 {
