@@ -60,18 +60,18 @@ fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn st
     let o = pipeline::run(&problem, &Settings::default());
     let dir = out.join(&name);
     std::fs::create_dir_all(&dir)?;
-    let (keep, stale) = if o.verified {
+    let (keep, stale) = if o.checked.verified {
         ("path.csv", "violating_path.csv")
     } else {
         ("violating_path.csv", "path.csv")
     };
-    std::fs::write(dir.join(keep), path_csv(&o.plan))?;
+    std::fs::write(dir.join(keep), path_csv(&o.checked.plan))?;
     let _ = std::fs::remove_file(dir.join(stale));
     std::fs::write(
         dir.join("report.json"),
         Report::new(&name, &problem, &o).to_json(),
     )?;
-    let mark = if o.verified {
+    let mark = if o.checked.verified {
         ""
     } else {
         " — VIOLATES CONSTRAINTS, not a valid plan"
@@ -123,15 +123,15 @@ fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn st
         sc.vehicle.preset.clone().unwrap_or_default(),
         r.edges.clone().unwrap_or_else(|| "lane".into()),
         c.obstacles.len(),
-        o.status,
-        if o.verified { "yes" } else { "no" },
+        o.checked.status,
+        if o.checked.verified { "yes" } else { "no" },
         o.metrics.max_left,
         o.metrics.max_right,
         o.metrics.min_clearance,
-        o.solution.iterations,
-        o.solution.solve_time_s,
+        o.checked.solution.iterations,
+        o.checked.solution.solve_time_s,
     );
-    for d in &o.diagnosis {
+    for d in &o.checked.diagnosis {
         eprintln!(
             "{name}:   {} ({}) s = {:.1} .. {:.1} m by {:.3}",
             d.constraint, d.body, d.s_start, d.s_end, d.violation

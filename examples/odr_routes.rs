@@ -65,12 +65,12 @@ fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn st
     let o = pipeline::run(&problem, &Settings::default());
     let dir = out.join(&name);
     std::fs::create_dir_all(&dir)?;
-    let (keep, stale) = if o.verified {
+    let (keep, stale) = if o.checked.verified {
         ("path.csv", "violating_path.csv")
     } else {
         ("violating_path.csv", "path.csv")
     };
-    std::fs::write(dir.join(keep), path_csv(&o.plan))?;
+    std::fs::write(dir.join(keep), path_csv(&o.checked.plan))?;
     let _ = std::fs::remove_file(dir.join(stale));
     std::fs::write(
         dir.join("report.json"),
@@ -87,13 +87,14 @@ fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn st
         std::fs::write(fig.join(format!("{name}.svg")), &plan)?;
     }
     let need = |c: &str| {
-        o.diagnosis
+        o.checked
+            .diagnosis
             .iter()
             .filter(|d| d.constraint == c)
             .map(|d| d.violation)
             .fold(0.0, f64::max)
     };
-    let wider = if o.status == PlanStatus::Optimal {
+    let wider = if o.checked.status == PlanStatus::Optimal {
         "-".to_string()
     } else {
         format!("{:.2} / {:.2}", need("road_left"), need("road_right"))
@@ -108,14 +109,14 @@ fn run(file: &Path, out: &Path, figures: Option<&Path>) -> Result<(), Box<dyn st
         problem.n as f64 * problem.ds,
         sc.vehicle.preset.clone().unwrap_or_default(),
         r.edges.clone().unwrap_or_else(|| "carriageway".into()),
-        o.status,
-        if o.verified { "yes" } else { "no" },
+        o.checked.status,
+        if o.checked.verified { "yes" } else { "no" },
         o.metrics.max_left,
         o.metrics.max_right,
-        o.solution.iterations,
-        o.solution.solve_time_s,
+        o.checked.solution.iterations,
+        o.checked.solution.solve_time_s,
     );
-    for d in &o.diagnosis {
+    for d in &o.checked.diagnosis {
         eprintln!(
             "{name}:   {} ({}) s = {:.1} .. {:.1} m by {:.3}",
             d.constraint, d.body, d.s_start, d.s_end, d.violation

@@ -42,24 +42,24 @@ fn main() {
         n_obstacles += pb.obstacles.len();
         total_length += pb.road.length();
         let o = pipeline::run(&pb, &settings);
-        let ok = o.status == PlanStatus::Optimal && o.verified;
-        resolves += usize::from(o.elastic_resolve);
+        let ok = o.checked.status == PlanStatus::Optimal && o.checked.verified;
+        resolves += usize::from(o.checked.elastic_resolve);
         converged += usize::from(ok);
-        iterations.push(o.solution.iterations);
-        times.push(o.solution.solve_time_s);
+        iterations.push(o.checked.solution.iterations);
+        times.push(o.checked.solution.solve_time_s);
         let line = format!(
             "seed {seed:4}: {:10} {:4} {:>18} N {:4} ds {:4} obstacles {} length {:6.1} m  {:3} it  {:7.3} s{}",
             pb.vehicle_name(),
             pb.objective.alias(),
-            o.status,
+            o.checked.status,
             pb.n,
             pb.ds,
             pb.obstacles.len(),
             pb.road.length(),
-            o.solution.iterations,
-            o.solution.solve_time_s,
-            if o.verified { "" } else { "  NOT verified" }
-        ) + if o.elastic_resolve { "  (elastic re-solve)" } else { "" };
+            o.checked.solution.iterations,
+            o.checked.solution.solve_time_s,
+            if o.checked.verified { "" } else { "  NOT verified" }
+        ) + if o.checked.elastic_resolve { "  (elastic re-solve)" } else { "" };
         if verbose || !ok {
             println!("{line}");
         }

@@ -54,7 +54,7 @@ impl Error {
     }
 }
 
-/// Result with [`Error`].
+/// Result with [`Error`](enum@Error).
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// A number for messages: at most three decimals, or short scientific form when it is huge,

@@ -201,8 +201,8 @@ pub fn plan_subtitles(problem: &Problem, o: &Outcome) -> [String; 2] {
             },
             problem.ds,
             problem.n,
-            o.status,
-            if o.verified {
+            o.checked.status,
+            if o.checked.verified {
                 "verified"
             } else {
                 "NOT verified"
@@ -210,7 +210,7 @@ pub fn plan_subtitles(problem: &Problem, o: &Outcome) -> [String; 2] {
         ),
         format!(
             "max left {:.2} m, max right {:.2} m, a_L - a_R = {:.1} m² (s-e plane), min clearance {:.3} m",
-            m.max_left, m.max_right, m.area_left_minus_right, o.check.min_clearance
+            m.max_left, m.max_right, m.area_left_minus_right, o.checked.check.min_clearance
         ),
     ]
 }
@@ -367,7 +367,12 @@ fn draw_violations(map: &mut MapFigure, problem: &Problem, o: &Outcome) -> bool 
     }
     for (j, ob) in problem.obstacles.iter().enumerate() {
         let name = format!("obstacle:{j}");
-        if o.check.failures.iter().any(|f| f.constraint == name) {
+        if o.checked
+            .check
+            .failures
+            .iter()
+            .any(|f| f.constraint == name)
+        {
             let pts: Vec<(f64, f64)> = ob.polygon.iter().map(|p| (p[0], p[1])).collect();
             map.polygon(&pts, Style::line(VIOLATION, 3.0));
             any = true;
@@ -379,12 +384,14 @@ fn draw_violations(map: &mut MapFigure, problem: &Problem, o: &Outcome) -> bool 
 /// The axle paths with their legend entries.
 fn draw_axle_paths(map: &mut MapFigure, v: &Vehicle, o: &Outcome) -> Vec<(String, Style)> {
     let tractor: Vec<(f64, f64)> = o
+        .checked
         .plan
         .samples
         .iter()
         .map(|p| (p.tractor().x, p.tractor().y))
         .collect();
     let trailer: Vec<(f64, f64)> = o
+        .checked
         .plan
         .samples
         .iter()
@@ -412,8 +419,8 @@ fn draw_axle_paths(map: &mut MapFigure, v: &Vehicle, o: &Outcome) -> Vec<(String
 /// the spacing in metres.
 fn draw_outlines(map: &mut MapFigure, problem: &Problem, o: &Outcome) -> f64 {
     let every = (12.0 / problem.ds).round().max(1.0) as usize;
-    let last = o.plan.samples.len() - 1;
-    for (i, smp) in o.plan.samples.iter().enumerate() {
+    let last = o.checked.plan.samples.len() - 1;
+    for (i, smp) in o.checked.plan.samples.iter().enumerate() {
         if i % every != 0 && i != last {
             continue;
         }
@@ -428,7 +435,7 @@ fn draw_outlines(map: &mut MapFigure, problem: &Problem, o: &Outcome) -> f64 {
 
 /// Start and end markers on the rear-axle path and arrows in the driving direction.
 fn draw_direction(map: &mut MapFigure, o: &Outcome, radius: f64) {
-    let smp = &o.plan.samples;
+    let smp = &o.checked.plan.samples;
     let (first, last) = (smp[0].tractor(), smp[smp.len() - 1].tractor());
     let label = TextStyle::new(12.0)
         .with_color(palette::BLACK)
@@ -480,7 +487,7 @@ fn draw_dimension(map: &mut MapFigure, road: &Road, s: f64) {
 /// The body point of the smallest clearance with its value; its marker style.
 /// The label goes towards the middle of the drawing (`mid_x`) so that it stays inside.
 fn draw_min_clearance(map: &mut MapFigure, o: &Outcome, radius: f64, mid_x: f64) -> Option<Style> {
-    let at = o.check.min_clearance_at.as_ref()?;
+    let at = o.checked.check.min_clearance_at.as_ref()?;
     let color = if at.clearance < 0.0 {
         VIOLATION
     } else {
@@ -549,12 +556,21 @@ pub fn curve_bands(road: &Road) -> Vec<(f64, f64, String)> {
 /// `profiles.svg`: `e_y`, `trailer_e_y`, `beta` and `kappa` against `s`, with the curvature
 /// and curvature-rate limits.
 pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
-    let s: Vec<f64> = o.plan.samples.iter().map(|p| p.s).collect();
-    let ey: Vec<f64> = o.plan.samples.iter().map(|p| p.z[0]).collect();
-    let te: Vec<f64> = o.plan.samples.iter().map(|p| p.trailer_e_y()).collect();
-    let n = o.plan.n();
+    let s: Vec<f64> = o.checked.plan.samples.iter().map(|p| p.s).collect();
+    let ey: Vec<f64> = o.checked.plan.samples.iter().map(|p| p.z[0]).collect();
+    let te: Vec<f64> = o
+        .checked
+        .plan
+        .samples
+        .iter()
+        .map(|p| p.trailer_e_y())
+        .collect();
+    let n = o.checked.plan.n();
     let sk: Vec<f64> = s[..n].to_vec();
-    let kappa: Vec<f64> = o.plan.samples[..n].iter().map(|p| p.kappa).collect();
+    let kappa: Vec<f64> = o.checked.plan.samples[..n]
+        .iter()
+        .map(|p| p.kappa)
+        .collect();
     let rate: Vec<f64> = (0..n)
         .map(|i| {
             if i == 0 {
@@ -574,8 +590,8 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
             "{} ({}), status {}{}",
             problem.objective.name(),
             problem.objective.alias(),
-            o.status,
-            if o.verified {
+            o.checked.status,
+            if o.checked.verified {
                 ", verified"
             } else {
                 ", NOT verified"
@@ -585,7 +601,7 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
     for (s0, s1, label) in curve_bands(&problem.road) {
         chart.add_x_band(s0, s1, &label, Style::area(palette::SKY_BLUE, 0.10));
     }
-    for d in &o.diagnosis {
+    for d in &o.checked.diagnosis {
         // Widen a single-sample stretch so that it shows.
         let pad = 0.5 * problem.ds;
         chart.add_x_band(
@@ -641,6 +657,7 @@ pub fn profiles_figure(title: &str, problem: &Problem, o: &Outcome) -> Chart {
         let colors = [palette::BLUISH_GREEN, palette::ORANGE, palette::SKY_BLUE];
         for j in 1..v.units() {
             let beta: Vec<f64> = o
+                .checked
                 .plan
                 .samples
                 .iter()

@@ -32,8 +32,8 @@
 //!     .build()?;
 //! let mut planner = Planner::new(problem, PlannerSettings::default())?;
 //! let outcome = planner.plan();
-//! assert_eq!(outcome.status, PlanStatus::Optimal);
-//! assert!(outcome.verified);
+//! assert_eq!(outcome.checked.status, PlanStatus::Optimal);
+//! assert!(outcome.checked.verified);
 //! println!("swept {:.2} m left of the line", outcome.metrics.max_left);
 //! # Ok::<(), tractrix::Error>(())
 //! ```

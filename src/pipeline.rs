@@ -39,7 +39,7 @@ fn is_true(b: &bool) -> bool {
 /// How a plan run ended (`report.json` `status`): the SQP's verdict, checked independently.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PlanStatus {
-    /// A converged plan that satisfies every constraint; with [`Outcome::verified`] the
+    /// A converged plan that satisfies every constraint; with [`Checked::verified`] the
     /// independent check agrees.
     Optimal,
     /// The SQP converged, or stalled, on a plan that still violates a constraint: no plan was
@@ -52,7 +52,7 @@ pub enum PlanStatus {
     /// No first iterate could be evaluated (the vehicle leaves the road's frame).
     InvalidStart,
     /// The deadline (`max_time`) came first; the plan is the best verified iterate when
-    /// [`Outcome::verified`], else the last one.
+    /// [`Checked::verified`], else the last one.
     TimeLimit,
     /// The SQP reported an optimum that the independent check rejects.
     VerificationFailed,
@@ -122,39 +122,23 @@ impl Serialize for PlanStatus {
     }
 }
 
-/// Everything a plan run produces.
+/// Everything a plan run produces: the checked plan and its measurements.
 #[derive(Debug, Clone)]
 pub struct Outcome {
-    /// Final status: the SQP's, except that an SQP optimum failing the independent check is
-    /// [`PlanStatus::VerificationFailed`] (or [`PlanStatus::TimeLimit`] when the check was cut
-    /// short by the deadline).
-    pub status: PlanStatus,
-    /// True when the independent check passed on the returned plan.
-    pub verified: bool,
-    /// SQP result.
-    pub solution: Solution,
-    /// The plan (exact rollout of the final inputs).
-    pub plan: Plan,
+    /// The plan, its status and its independent check.
+    pub checked: Checked,
     /// Metrics of the plan.
     pub metrics: Metrics,
-    /// Independent check.
-    pub check: CheckReport,
-    /// The violated stretches of a plan that is not verified (empty for a verified one).
-    pub diagnosis: Vec<Diagnosis>,
     /// How each obstacle was treated.
     pub obstacles: Vec<ObstacleInfo>,
     /// Spacing of constraint points along the body sides, m.
     pub point_spacing: f64,
-    /// True when the result comes from the capped-penalty elastic re-solve of [`run_with`].
-    pub elastic_resolve: bool,
-    /// Wall time of the independent check, s.
-    pub verify_time_s: f64,
 }
 
 impl Outcome {
     /// True for a plan to use: optimal, and the independent check agrees.
     pub fn is_verified_optimum(&self) -> bool {
-        self.status == PlanStatus::Optimal && self.verified
+        self.checked.is_verified_optimum()
     }
 
     /// Indices of the obstacles of `problem` (the one planned) that set no bound because no
@@ -310,7 +294,9 @@ fn resolve_undecided(
 /// A solution, its plan and the independent check of it: an [`Outcome`] without the metrics.
 #[derive(Debug, Clone)]
 pub struct Checked {
-    /// Final status (see [`Outcome::status`]).
+    /// Final status: the SQP's, except that an SQP optimum failing the independent check is
+    /// [`PlanStatus::VerificationFailed`] (or [`PlanStatus::TimeLimit`] when the check was cut
+    /// short by the deadline).
     pub status: PlanStatus,
     /// True when the independent check passed on the returned plan.
     pub verified: bool,
@@ -344,17 +330,10 @@ impl Checked {
             &self.plan,
         );
         Outcome {
-            status: self.status,
-            verified: self.verified,
             obstacles: Corridor::new(problem).obstacles.clone(),
             point_spacing: problem.point_spacing(),
-            solution: self.solution,
-            plan: self.plan,
             metrics,
-            check: self.check,
-            diagnosis: self.diagnosis,
-            elastic_resolve: self.elastic_resolve,
-            verify_time_s: self.verify_time_s,
+            checked: self,
         }
     }
 }

@@ -25,7 +25,7 @@ pub struct PlannerSettings {
     /// it, shifted, instead of iterating to convergence. Its outcome is
     /// [`PlanStatus::MaxIterations`](crate::pipeline::PlanStatus::MaxIterations) unless that
     /// iteration converged, and is verified like every plan: use it when
-    /// [`Outcome::verified`].
+    /// [`Checked::verified`].
     pub rti: bool,
 }
 

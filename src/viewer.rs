@@ -47,12 +47,12 @@ impl<'a> ViewerPlan<'a> {
     pub fn from_outcome(name: &'a str, o: &'a Outcome) -> ViewerPlan<'a> {
         ViewerPlan {
             name,
-            status: o.status,
-            verified: o.verified,
-            plan: &o.plan,
+            status: o.checked.status,
+            verified: o.checked.verified,
+            plan: &o.checked.plan,
             metrics: &o.metrics,
-            check: &o.check,
-            diagnosis: &o.diagnosis,
+            check: &o.checked.check,
+            diagnosis: &o.checked.diagnosis,
         }
     }
 }

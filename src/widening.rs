@@ -130,8 +130,8 @@ pub fn widen(scenario: &Scenario, settings: &Settings, opts: &WidenSettings) -> 
     let ok = |o: &Outcome| o.is_verified_optimum();
     rounds.push(Round {
         kind: "initial",
-        status: original.status,
-        verified: original.verified,
+        status: original.checked.status,
+        verified: original.checked.verified,
         area_left: 0.0,
         area_right: 0.0,
     });
@@ -164,8 +164,8 @@ pub fn widen(scenario: &Scenario, settings: &Settings, opts: &WidenSettings) -> 
             let (al, ar) = grid.areas(&road0, &widths);
             rounds.push(Round {
                 kind: "grow",
-                status: o.status,
-                verified: o.verified,
+                status: o.checked.status,
+                verified: o.checked.verified,
                 area_left: al,
                 area_right: ar,
             });
@@ -190,8 +190,8 @@ pub fn widen(scenario: &Scenario, settings: &Settings, opts: &WidenSettings) -> 
             let o = pipeline::run(&pb, settings);
             rounds.push(Round {
                 kind: "shrink",
-                status: o.status,
-                verified: o.verified,
+                status: o.checked.status,
+                verified: o.checked.verified,
                 area_left: al,
                 area_right: ar,
             });
@@ -389,7 +389,8 @@ fn collinear_removed(pts: &[(f64, f64)]) -> Vec<(f64, f64)> {
 /// "would have to be X m wider"), as areas `(left, right)` over the road's length, m^2.
 pub fn diagnosis_areas(o: &Outcome, road: &Road) -> (f64, f64) {
     let need = |c: &str| {
-        o.diagnosis
+        o.checked
+            .diagnosis
             .iter()
             .filter(|d| d.constraint == c && d.violation.is_finite())
             .map(|d| d.violation)

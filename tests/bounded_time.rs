@@ -28,16 +28,16 @@ fn a_deadline_that_passes_ends_time_limit_with_a_checked_plan() {
     // j5 on the tight junction needs tens of SQP iterations; a millisecond is far too
     // little, whatever the machine.
     let o = plan("junction-right90", Objective::MaxSideDeviation, Some(1e-3));
-    assert_eq!(o.status, PlanStatus::TimeLimit);
+    assert_eq!(o.checked.status, PlanStatus::TimeLimit);
     // The flag is the independent check's verdict on the plan returned, nothing else.
-    assert_eq!(o.verified, o.check.ok);
+    assert_eq!(o.checked.verified, o.checked.check.ok);
     assert!(
-        !o.diagnosis.is_empty(),
+        !o.checked.diagnosis.is_empty(),
         "a plan that is not optimal is diagnosed"
     );
     let full = plan("junction-right90", Objective::MaxSideDeviation, None);
-    assert_eq!(full.status, PlanStatus::Optimal);
-    assert!(o.solution.iterations < full.solution.iterations);
+    assert_eq!(full.checked.status, PlanStatus::Optimal);
+    assert!(o.checked.solution.iterations < full.checked.solution.iterations);
 }
 
 #[test]
@@ -48,9 +48,15 @@ fn a_generous_deadline_changes_nothing() {
         Objective::WeightedCentering,
         Some(600.0),
     );
-    assert_eq!(bounded.status, PlanStatus::Optimal);
-    assert_eq!(bounded.solution.iterations, free.solution.iterations);
-    assert_eq!(bounded.solution.kappas, free.solution.kappas);
+    assert_eq!(bounded.checked.status, PlanStatus::Optimal);
+    assert_eq!(
+        bounded.checked.solution.iterations,
+        free.checked.solution.iterations
+    );
+    assert_eq!(
+        bounded.checked.solution.kappas,
+        free.checked.solution.kappas
+    );
 }
 
 #[test]
@@ -63,13 +69,18 @@ fn tight_junction_converges_in_few_sqp_iterations() {
         Objective::WeightedCentering,
     ] {
         let o = plan("junction-right90", objective, None);
-        assert_eq!(o.status, PlanStatus::Optimal, "{}", objective.alias());
-        assert!(o.verified);
+        assert_eq!(
+            o.checked.status,
+            PlanStatus::Optimal,
+            "{}",
+            objective.alias()
+        );
+        assert!(o.checked.verified);
         assert!(
-            o.solution.iterations <= 12,
+            o.checked.solution.iterations <= 12,
             "{}: {} SQP iterations",
             objective.alias(),
-            o.solution.iterations
+            o.checked.solution.iterations
         );
     }
 }
@@ -78,12 +89,12 @@ fn tight_junction_converges_in_few_sqp_iterations() {
 fn infeasible_roads_are_diagnosed_in_a_bounded_number_of_iterations() {
     for name in ["blocked-road", "narrow-curve", "tight-curve"] {
         let o = plan(name, Objective::WeightedCentering, None);
-        assert_eq!(o.status, PlanStatus::Infeasible, "{name}");
-        assert!(!o.diagnosis.is_empty(), "{name}");
+        assert_eq!(o.checked.status, PlanStatus::Infeasible, "{name}");
+        assert!(!o.checked.diagnosis.is_empty(), "{name}");
         assert!(
-            o.solution.iterations <= 30,
+            o.checked.solution.iterations <= 30,
             "{name}: {} SQP iterations",
-            o.solution.iterations
+            o.checked.solution.iterations
         );
     }
 }
@@ -149,22 +160,23 @@ fn report_has_the_fallback_count_and_the_time_split() {
 fn a_check_cut_short_by_the_deadline_leaves_the_plan_unverified() {
     let problem = builtin("paper-roundabout").unwrap().problem().unwrap();
     let o = pipeline::run(&problem, &Settings::default());
-    assert_eq!(o.status, PlanStatus::Optimal);
+    assert_eq!(o.checked.status, PlanStatus::Optimal);
     // The same optimum, finished once more with a deadline that has already passed.
-    let late = pipeline::finish_until(&problem, o.solution.clone(), Some(Instant::now()));
-    assert!(late.check.unfinished);
-    assert!(!late.verified && !late.check.ok);
+    let late = pipeline::finish_until(&problem, o.checked.solution.clone(), Some(Instant::now()));
+    assert!(late.checked.check.unfinished);
+    assert!(!late.checked.verified && !late.checked.check.ok);
     assert_eq!(
-        late.status,
+        late.checked.status,
         PlanStatus::TimeLimit,
         "an unchecked optimum is not optimal"
     );
     assert!(late
+        .checked
         .check
         .failures
         .iter()
         .any(|f| f.constraint == "deadline"));
     // Without a deadline the check finishes and passes.
-    let full = verify::check_problem_until(&problem, &o.plan, None);
+    let full = verify::check_problem_until(&problem, &o.checked.plan, None);
     assert!(full.ok && !full.unfinished);
 }

@@ -188,8 +188,8 @@ fn smoke_file_passes_the_parked_car_on_the_three_lane_road() {
     let Some((sc, o)) = plan(SMOKE, "lanelets = [1]\nedges = \"road\"", "scania-24m") else {
         return;
     };
-    assert_eq!(o.status, PlanStatus::Optimal);
-    assert!(o.verified);
+    assert_eq!(o.checked.status, PlanStatus::Optimal);
+    assert!(o.checked.verified);
     let problem = sc.problem().unwrap();
     // the parked car (staticObstacle 43, lanelet 2) is an obstacle of the problem, wholly
     // left of lanelet 1's centre, passed on the right
@@ -210,12 +210,15 @@ fn smoke_file_passes_the_parked_car_on_the_three_lane_road() {
         "scania-24m",
     )
     .unwrap();
-    assert_ne!(o.status, PlanStatus::Optimal);
-    assert!(!o.verified);
+    assert_ne!(o.checked.status, PlanStatus::Optimal);
+    assert!(!o.checked.verified);
     assert!(
-        o.diagnosis.iter().any(|d| d.constraint == "obstacle:0"),
+        o.checked
+            .diagnosis
+            .iter()
+            .any(|d| d.constraint == "obstacle:0"),
         "{:?}",
-        o.diagnosis
+        o.checked.diagnosis
     );
 }
 
@@ -224,8 +227,8 @@ fn loading_bay_aisle_plans_beside_the_dock_polygons() {
     let Some((sc, o)) = plan(BAY, "lanelets = [2]\nedges = \"road\"", "scania-24m") else {
         return;
     };
-    assert_eq!(o.status, PlanStatus::Optimal);
-    assert!(o.verified);
+    assert_eq!(o.checked.status, PlanStatus::Optimal);
+    assert!(o.checked.verified);
     let c = sc.commonroad_road().unwrap();
     // some dock polygons reach into the three-lane aisle, most lie beside it
     assert!(
@@ -247,17 +250,21 @@ fn starnberg_corner_is_diagnosed_in_the_lane_and_planned_over_the_opposite_lane(
     ) else {
         return;
     };
-    assert_eq!(o.status, PlanStatus::Infeasible);
-    assert!(!o.verified);
-    assert!(o.diagnosis.iter().any(|d| d.constraint == "road_left"));
+    assert_eq!(o.checked.status, PlanStatus::Infeasible);
+    assert!(!o.checked.verified);
+    assert!(o
+        .checked
+        .diagnosis
+        .iter()
+        .any(|d| d.constraint == "road_left"));
     let (_, o) = plan(
         STARNBERG,
         &format!("{route}\nedges = \"road\""),
         "cebon-17m",
     )
     .unwrap();
-    assert_eq!(o.status, PlanStatus::Optimal);
-    assert!(o.verified);
+    assert_eq!(o.checked.status, PlanStatus::Optimal);
+    assert!(o.checked.verified);
     // the corner is cut over the opposite lane: the body reaches more than a lane's half
     // width to the left
     assert!(o.metrics.max_left > 3.5, "{}", o.metrics.max_left);

@@ -22,7 +22,8 @@ fn overlaps(d: &Diagnosis, a: f64, b: f64) -> bool {
 }
 
 fn show(o: &Outcome) -> String {
-    o.diagnosis
+    o.checked
+        .diagnosis
         .iter()
         .map(|d| {
             format!(
@@ -37,10 +38,11 @@ fn show(o: &Outcome) -> String {
 #[test]
 fn blocked_road_names_the_obstacle() {
     let o = plan("blocked-road");
-    assert_eq!(o.status, PlanStatus::Infeasible, "{}", show(&o));
-    assert!(!o.verified);
+    assert_eq!(o.checked.status, PlanStatus::Infeasible, "{}", show(&o));
+    assert!(!o.checked.verified);
     // The box covers s = 15 .. 17 and the whole 7 m road; the vehicle is 2.54 m wide.
     let hit: Vec<_> = o
+        .checked
         .diagnosis
         .iter()
         .filter(|d| d.constraint == "obstacle:0" && overlaps(d, 15.0, 17.0))
@@ -53,17 +55,22 @@ fn blocked_road_names_the_obstacle() {
         show(&o)
     );
     assert!(hit.iter().any(|d| d.violation > 1.0), "{}", show(&o));
-    assert!(!o.diagnosis.iter().any(|d| d.constraint == "curvature"));
+    assert!(!o
+        .checked
+        .diagnosis
+        .iter()
+        .any(|d| d.constraint == "curvature"));
 }
 
 #[test]
 fn narrow_curve_names_the_road_edges_on_the_curve() {
     let o = plan("narrow-curve");
-    assert_eq!(o.status, PlanStatus::Infeasible, "{}", show(&o));
-    assert!(!o.verified);
+    assert_eq!(o.checked.status, PlanStatus::Infeasible, "{}", show(&o));
+    assert!(!o.checked.verified);
     // The arc runs from s = 5 for 60 degrees at radius 20 m.
     let (a, b) = (5.0, 5.0 + PI / 3.0 * 20.0);
     let edges: Vec<_> = o
+        .checked
         .diagnosis
         .iter()
         .filter(|d| {
@@ -81,7 +88,8 @@ fn narrow_curve_names_the_road_edges_on_the_curve() {
     );
     // The curve is within max_curvature: the limit is not to blame.
     assert!(
-        !o.diagnosis
+        !o.checked
+            .diagnosis
             .iter()
             .any(|d| d.constraint.starts_with("curvature")),
         "{}",
@@ -92,11 +100,12 @@ fn narrow_curve_names_the_road_edges_on_the_curve() {
 #[test]
 fn tight_curve_names_the_curvature_limit() {
     let o = plan("tight-curve");
-    assert_eq!(o.status, PlanStatus::Infeasible, "{}", show(&o));
-    assert!(!o.verified);
+    assert_eq!(o.checked.status, PlanStatus::Infeasible, "{}", show(&o));
+    assert!(!o.checked.verified);
     // Arc: s = 5 .. 5 + (pi/2) / 0.2, curvature 0.2 against max_curvature 0.1.
     let (a, b) = (5.0, 5.0 + 0.5 * PI / 0.2);
     let curv: Vec<_> = o
+        .checked
         .diagnosis
         .iter()
         .filter(|d| d.constraint == "curvature")
@@ -116,7 +125,8 @@ fn tight_curve_names_the_curvature_limit() {
     );
     // The symptom: the tractor leaves the outer (right) edge on the curve.
     assert!(
-        o.diagnosis
+        o.checked
+            .diagnosis
             .iter()
             .any(|d| d.constraint == "road_right" && d.body == "tractor" && overlaps(d, a, b)),
         "{}",
@@ -133,7 +143,7 @@ fn a_curve_beyond_the_curvature_limit_is_diagnosed_with_finite_amounts() {
     for name in ["blocked-road", "narrow-curve", "tight-curve"] {
         let o = plan(name);
         assert!(
-            o.diagnosis.iter().all(|d| d.violation.is_finite()),
+            o.checked.diagnosis.iter().all(|d| d.violation.is_finite()),
             "{name}: {}",
             show(&o)
         );

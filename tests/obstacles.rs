@@ -14,10 +14,18 @@ fn obstacle_plan_clears_both_obstacles_and_stays_on_the_road() {
     let o = pipeline::run(&problem, &Settings::default());
     println!(
         "paper-obstacles: {} in {} iterations, {:.3} s; min clearance {:.3} m",
-        o.status, o.solution.iterations, o.solution.solve_time_s, o.metrics.min_clearance
+        o.checked.status,
+        o.checked.solution.iterations,
+        o.checked.solution.solve_time_s,
+        o.metrics.min_clearance
     );
-    assert_eq!(o.status, PlanStatus::Optimal, "{:?}", o.diagnosis);
-    assert!(o.verified);
+    assert_eq!(
+        o.checked.status,
+        PlanStatus::Optimal,
+        "{:?}",
+        o.checked.diagnosis
+    );
+    assert!(o.checked.verified);
 
     // The road of this U-turn does not overlap itself, so it is one simple polygon:
     // the left edge forward and the right edge back, sampled densely (the polygon's chords
@@ -38,7 +46,7 @@ fn obstacle_plan_clears_both_obstacles_and_stays_on_the_road() {
         })
         .collect();
     let mut passed = [[false; 2]; 2];
-    for smp in &o.plan.samples {
+    for smp in &o.checked.plan.samples {
         for (b, body, pose) in [(0, Body::LEAD, smp.tractor()), (1, Body(1), smp.trailer())] {
             let c = body_corners(&problem.vehicle, body, pose);
             let rect = Polygon::new(

@@ -444,8 +444,8 @@ ds = 0.25
     assert!((problem.road.length() - 60.0).abs() < 1e-9);
     assert!((problem.road.left_width(30.0) - 1.75).abs() < 1e-12);
     let out = pipeline::run(&problem, &Settings::default());
-    assert_eq!(out.status, PlanStatus::Optimal);
-    assert!(out.verified);
+    assert_eq!(out.checked.status, PlanStatus::Optimal);
+    assert!(out.checked.verified);
     // The lane is 3.5 m, the vehicle 2.54 m: it stays inside with 0.48 m to spare.
     assert!(out.metrics.max_left <= 1.75 + 1e-9 && out.metrics.max_right <= 1.75 + 1e-9);
     // The road starts at road A's s = 10 (local origin: the first geometry's start).
@@ -716,19 +716,19 @@ fn every_real_file_plans_a_short_stretch() {
         let out = pipeline::run(&problem, &Settings::default());
         println!(
             "{file}: {} verified {} max left {:.2} right {:.2}, {:.2} s",
-            out.status,
-            out.verified,
+            out.checked.status,
+            out.checked.verified,
             out.metrics.max_left,
             out.metrics.max_right,
-            out.solution.solve_time_s
+            out.checked.solution.solve_time_s
         );
         assert_eq!(
-            out.status,
+            out.checked.status,
             PlanStatus::Optimal,
             "{file}: {:?}",
-            out.diagnosis
+            out.checked.diagnosis
         );
-        assert!(out.verified, "{file}");
+        assert!(out.checked.verified, "{file}");
     }
 }
 
@@ -864,23 +864,32 @@ fn too_narrow_lane_is_diagnosed_and_the_widened_lane_fits() {
         pipeline::run(&problem, &Settings::default())
     };
     let narrow = plan(3.5);
-    assert_ne!(narrow.status, PlanStatus::Optimal);
-    assert!(!narrow.verified);
+    assert_ne!(narrow.checked.status, PlanStatus::Optimal);
+    assert!(!narrow.checked.verified);
     let need = narrow
+        .checked
         .diagnosis
         .iter()
         .filter(|d| d.constraint.starts_with("road_"))
         .map(|d| d.violation)
         .fold(0.0, f64::max);
-    println!("narrow: {} {:?}", narrow.status, narrow.diagnosis);
+    println!(
+        "narrow: {} {:?}",
+        narrow.checked.status, narrow.checked.diagnosis
+    );
     assert!(
         need > 0.1,
         "the swept path exceeds the lane: {:?}",
-        narrow.diagnosis
+        narrow.checked.diagnosis
     );
     let wide = plan(3.5 + 2.0 * (need + 0.1));
-    assert_eq!(wide.status, PlanStatus::Optimal, "{:?}", wide.diagnosis);
-    assert!(wide.verified);
+    assert_eq!(
+        wide.checked.status,
+        PlanStatus::Optimal,
+        "{:?}",
+        wide.checked.diagnosis
+    );
+    assert!(wide.checked.verified);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -939,7 +948,12 @@ fn width_step_becomes_a_ramp_and_the_plan_verifies() {
     }
     let problem = sc.problem().unwrap();
     let out = pipeline::run(&problem, &Settings::default());
-    assert_eq!(out.status, PlanStatus::Optimal, "{:?}", out.diagnosis);
-    assert!(out.verified, "{:?}", out.check.summary());
+    assert_eq!(
+        out.checked.status,
+        PlanStatus::Optimal,
+        "{:?}",
+        out.checked.diagnosis
+    );
+    assert!(out.checked.verified, "{:?}", out.checked.check.summary());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -15,22 +15,22 @@ fn plan(name: &str, objective: Objective) -> (tractrix::ocp::Problem, Outcome) {
     println!(
         "{name} {}: {} verified={} it={} t={:.3}s max_left={:.3} max_right={:.3} aL-aR={:.1}",
         objective.alias(),
-        o.status,
-        o.verified,
-        o.solution.iterations,
-        o.solution.solve_time_s,
+        o.checked.status,
+        o.checked.verified,
+        o.checked.solution.iterations,
+        o.checked.solution.solve_time_s,
         o.metrics.max_left,
         o.metrics.max_right,
         o.metrics.area_left_minus_right
     );
     assert_eq!(
-        o.status,
+        o.checked.status,
         PlanStatus::Optimal,
         "{name} {}: {:?}",
         objective.alias(),
-        o.diagnosis
+        o.checked.diagnosis
     );
-    assert!(o.verified);
+    assert!(o.checked.verified);
     (problem, o)
 }
 
@@ -69,7 +69,7 @@ fn uturn_j3_reproduces_table3_and_path_csv_is_exact() {
 
     // Write, read back, and integrate the kappa column independently: the DESIGN spatial
     // model with RK4 at 0.01 m steps, split at the U-turn's curvature joints.
-    let text = path_csv(&o.plan);
+    let text = path_csv(&o.checked.plan);
     let plan = read_path_csv(&text, "path.csv", 2).unwrap();
     assert_eq!(plan.samples.len(), problem.n + 1);
     let (l2, m1) = (
@@ -138,12 +138,14 @@ fn uturn_j4_is_optimal_and_verified() {
     let (_, o) = plan("paper-uturn", Objective::MaxAxleDeviation);
     // The L-infinity optimum balances the two axles' largest offsets.
     let ey = o
+        .checked
         .plan
         .samples
         .iter()
         .map(|p| p.z[0].abs())
         .fold(0.0, f64::max);
     let te = o
+        .checked
         .plan
         .samples
         .iter()

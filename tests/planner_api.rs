@@ -41,7 +41,7 @@ fn builder_builds_what_the_scenario_builds() {
     let a = pipeline::run(&p, &Settings::default());
     let b = pipeline::run(&built, &Settings::default());
     assert!(a.is_verified_optimum() && b.is_verified_optimum());
-    assert_eq!(a.solution.kappas, b.solution.kappas);
+    assert_eq!(a.checked.solution.kappas, b.checked.solution.kappas);
 }
 
 #[test]
@@ -135,12 +135,12 @@ fn plan_equals_the_pipeline() {
     let mut planner = Planner::new(p.clone(), PlannerSettings::default()).unwrap();
     let a = planner.plan();
     let b = pipeline::run(&p, &Settings::default());
-    assert_eq!(a.status, PlanStatus::Optimal);
-    assert!(a.verified);
-    assert_eq!(a.solution.kappas, b.solution.kappas);
+    assert_eq!(a.checked.status, PlanStatus::Optimal);
+    assert!(a.checked.verified);
+    assert_eq!(a.checked.solution.kappas, b.checked.solution.kappas);
     // The workspace kept: planning again gives the same plan.
     let c = planner.plan();
-    assert_eq!(a.solution.kappas, c.solution.kappas);
+    assert_eq!(a.checked.solution.kappas, c.checked.solution.kappas);
 }
 
 /// Relative difference.
@@ -171,19 +171,19 @@ fn replan_equals_a_fresh_plan_of_the_same_window() {
             assert!(warm.is_verified_optimum(), "{:?}", warm.status);
             assert!(fresh.is_verified_optimum());
             assert!(
-                rel(warm.solution.cost, fresh.solution.cost) <= 1e-6,
+                rel(warm.solution.cost, fresh.checked.solution.cost) <= 1e-6,
                 "{} at s {}: warm {} fresh {}",
                 objective.alias(),
                 sample.s,
                 warm.solution.cost,
-                fresh.solution.cost
+                fresh.checked.solution.cost
             );
             assert_eq!(warm.solution.kappas[0], kappa, "the first input is fixed");
             let worst = warm
                 .solution
                 .kappas
                 .iter()
-                .zip(&fresh.solution.kappas)
+                .zip(&fresh.checked.solution.kappas)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
             assert!(worst < 1e-4, "kappa differs by {worst}");

@@ -56,12 +56,16 @@ fn plan(sc: &Scenario) -> (tractrix::ocp::Problem, Outcome) {
 
 /// The plan a run claims is valid must pass the check again from its `path.csv` text.
 fn assert_honest(pb: &tractrix::ocp::Problem, o: &Outcome, sc: &Scenario) {
-    if o.status == PlanStatus::Optimal {
-        assert!(o.verified, "optimal but not verified: {}", sc.to_toml());
+    if o.checked.status == PlanStatus::Optimal {
+        assert!(
+            o.checked.verified,
+            "optimal but not verified: {}",
+            sc.to_toml()
+        );
     }
-    if o.verified {
-        let plan =
-            read_path_csv(&path_csv(&o.plan), "path.csv", pb.vehicle.units()).expect("round trip");
+    if o.checked.verified {
+        let plan = read_path_csv(&path_csv(&o.checked.plan), "path.csv", pb.vehicle.units())
+            .expect("round trip");
         let rep = verify::check_problem(pb, &plan);
         assert!(
             rep.ok,
@@ -69,14 +73,14 @@ fn assert_honest(pb: &tractrix::ocp::Problem, o: &Outcome, sc: &Scenario) {
             rep.summary()
         );
     } else {
-        assert_ne!(o.status, PlanStatus::Optimal);
+        assert_ne!(o.checked.status, PlanStatus::Optimal);
         assert!(
-            !o.diagnosis.is_empty(),
+            !o.checked.diagnosis.is_empty(),
             "status {} without a diagnosis: {}",
-            o.status,
+            o.checked.status,
             sc.to_toml()
         );
-        for d in &o.diagnosis {
+        for d in &o.checked.diagnosis {
             assert!(d.s_start <= d.s_end && !d.constraint.is_empty() && !d.body.is_empty());
         }
     }
@@ -95,7 +99,7 @@ fn fingerprint(
         obj.remove("solve_time_s");
         obj.remove("solve_time_split");
     }
-    (path_csv(&o.plan), report)
+    (path_csv(&o.checked.plan), report)
 }
 
 proptest! {
@@ -107,9 +111,9 @@ proptest! {
         let (pb, o) = plan(&sc);
         assert_honest(&pb, &o, &sc);
         prop_assert!(
-            o.status == PlanStatus::Optimal && o.verified,
+            o.checked.status == PlanStatus::Optimal && o.checked.verified,
             "seed {}: status {}, verified {}\n{}",
-            seed, o.status, o.verified, sc.to_toml()
+            seed, o.checked.status, o.checked.verified, sc.to_toml()
         );
         // Bit-identical on a second run.
         let (_, again) = plan(&sc);
@@ -124,9 +128,9 @@ proptest! {
         // Shown with --nocapture: the mix of verdicts the cases exercised.
         eprintln!(
             "arbitrary seed {seed}: {} (verified {}, {} diagnosis entries, {} obstacles)",
-            o.status,
-            o.verified,
-            o.diagnosis.len(),
+            o.checked.status,
+            o.checked.verified,
+            o.checked.diagnosis.len(),
             pb.obstacles.len()
         );
         assert_honest(&pb, &o, &sc);

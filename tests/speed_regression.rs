@@ -43,23 +43,28 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
 /// Same status, both verified, and the same plan.
 fn same_plan(name: &str, objective: Objective) {
     let (a, b) = both(name, Some(objective));
-    let dk = max_diff(&a.solution.kappas, &b.solution.kappas);
+    let dk = max_diff(&a.checked.solution.kappas, &b.checked.solution.kappas);
     println!(
         "{name} {}: before {} ({} SQP it, {:.3} s), now {} ({} SQP it, {:.3} s), max |dkappa| {dk:e}",
         objective.alias(),
-        a.status,
-        a.solution.iterations,
-        a.solution.solve_time_s,
-        b.status,
-        b.solution.iterations,
-        b.solution.solve_time_s,
+        a.checked.status,
+        a.checked.solution.iterations,
+        a.checked.solution.solve_time_s,
+        b.checked.status,
+        b.checked.solution.iterations,
+        b.checked.solution.solve_time_s,
     );
     for o in [&a, &b] {
-        assert_eq!(o.status, PlanStatus::Optimal, "{:?}", o.diagnosis);
-        assert!(o.verified);
+        assert_eq!(
+            o.checked.status,
+            PlanStatus::Optimal,
+            "{:?}",
+            o.checked.diagnosis
+        );
+        assert!(o.checked.verified);
     }
     // Issue 14's criterion: the objective changes by at most 1e-6 relative, or improves.
-    let (ca, cb) = (a.solution.cost, b.solution.cost);
+    let (ca, cb) = (a.checked.solution.cost, b.checked.solution.cost);
     assert!(
         cb <= ca + 1e-6 * ca.abs().max(1.0),
         "objective {ca} before, {cb} now"
@@ -94,18 +99,23 @@ fn same_plan(name: &str, objective: Objective) {
 /// Same status, both verified, and the same optimal value of an L-infinity objective.
 fn same_value(name: &str, objective: Objective) {
     let (a, b) = both(name, Some(objective));
-    let (ja, jb) = (a.solution.j_e, b.solution.j_e);
+    let (ja, jb) = (a.checked.solution.j_e, b.checked.solution.j_e);
     println!(
         "{name} {}: before {} J_e {ja} ({} SQP it), now {} J_e {jb} ({} SQP it)",
         objective.alias(),
-        a.status,
-        a.solution.iterations,
-        b.status,
-        b.solution.iterations,
+        a.checked.status,
+        a.checked.solution.iterations,
+        b.checked.status,
+        b.checked.solution.iterations,
     );
     for o in [&a, &b] {
-        assert_eq!(o.status, PlanStatus::Optimal, "{:?}", o.diagnosis);
-        assert!(o.verified);
+        assert_eq!(
+            o.checked.status,
+            PlanStatus::Optimal,
+            "{:?}",
+            o.checked.diagnosis
+        );
+        assert!(o.checked.verified);
     }
     // The SQP stops these objectives at a relative predicted reduction of
     // `tol_reduction_epigraph`; the maximum it reaches is that close to the optimum.
@@ -163,11 +173,17 @@ fn roundabout_l_infinity_values_unchanged() {
 fn infeasible_verdicts_unchanged() {
     for name in ["blocked-road", "narrow-curve", "tight-curve"] {
         let (a, b) = both(name, None);
-        println!("{name}: before {}, now {}", a.status, b.status);
-        assert_eq!(a.status, PlanStatus::Infeasible, "{name} before");
-        assert_eq!(b.status, PlanStatus::Infeasible, "{name} now");
-        assert!(!a.verified && !b.verified);
-        let (ca, cb) = (&a.diagnosis[0].constraint, &b.diagnosis[0].constraint);
+        println!(
+            "{name}: before {}, now {}",
+            a.checked.status, b.checked.status
+        );
+        assert_eq!(a.checked.status, PlanStatus::Infeasible, "{name} before");
+        assert_eq!(b.checked.status, PlanStatus::Infeasible, "{name} now");
+        assert!(!a.checked.verified && !b.checked.verified);
+        let (ca, cb) = (
+            &a.checked.diagnosis[0].constraint,
+            &b.checked.diagnosis[0].constraint,
+        );
         assert_eq!(ca, cb, "{name}: the binding constraint changed");
     }
 }

@@ -61,8 +61,13 @@ fn tracking_start_plans_a_u_turn_shorter_in_radius_than_the_trailer() {
         limits_hold(&pb, &tracking_guess(&pb, f, on_road));
     }
     let o = pipeline::run(&pb, &Settings::default());
-    assert_eq!(o.status, PlanStatus::Optimal, "{:?}", o.diagnosis);
-    assert!(o.verified);
+    assert_eq!(
+        o.checked.status,
+        PlanStatus::Optimal,
+        "{:?}",
+        o.checked.diagnosis
+    );
+    assert!(o.checked.verified);
     // A balanced plan: the 24 m vehicle sweeps about as far to either side.
     assert!((o.metrics.max_left - o.metrics.max_right).abs() < 0.5);
 }
@@ -72,19 +77,22 @@ fn penalty_weight_stops_growing_on_infeasible_problems() {
     for name in ["narrow-curve", "blocked-road", "tight-curve"] {
         let pb = builtin(name).unwrap().problem().unwrap();
         let o = pipeline::run(&pb, &Settings::default());
-        assert_eq!(o.status, PlanStatus::Infeasible, "{name}");
-        assert!(!o.elastic_resolve, "{name}: needed the capped re-solve");
+        assert_eq!(o.checked.status, PlanStatus::Infeasible, "{name}");
+        assert!(
+            !o.checked.elastic_resolve,
+            "{name}: needed the capped re-solve"
+        );
         // Multipliers of violated rows equal the weight; without the steering rule it was
         // quadrupled every iteration up to 1e9.
         assert!(
-            o.solution.penalty <= 1e5,
+            o.checked.solution.penalty <= 1e5,
             "{name}: penalty {}",
-            o.solution.penalty
+            o.checked.solution.penalty
         );
         assert!(
-            o.solution.iterations < 60,
+            o.checked.solution.iterations < 60,
             "{name}: {}",
-            o.solution.iterations
+            o.checked.solution.iterations
         );
     }
 }
@@ -98,11 +106,14 @@ fn same_plan(pb: &Problem, what: &str) {
             ..Settings::default()
         },
     );
-    assert_eq!(on.status, off.status, "{what}");
-    assert_eq!(on.solution.iterations, off.solution.iterations, "{what}");
+    assert_eq!(on.checked.status, off.checked.status, "{what}");
+    assert_eq!(
+        on.checked.solution.iterations, off.checked.solution.iterations,
+        "{what}"
+    );
     // The skipped points would have had no QP row and no violation: every QP is the same.
     assert_eq!(
-        on.solution.kappas, off.solution.kappas,
+        on.checked.solution.kappas, off.checked.solution.kappas,
         "{what}: plans differ"
     );
 }

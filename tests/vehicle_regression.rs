@@ -41,28 +41,34 @@ fn every_built_in_two_unit_result_is_unchanged() {
         let o = pipeline::run(&p, &Settings::default());
         let what = format!("{name} {}", objective.alias());
         assert_eq!(
-            o.status.name(),
+            o.checked.status.name(),
             c["status"].as_str().unwrap(),
             "{what}: status"
         );
         assert_eq!(
-            o.verified,
+            o.checked.verified,
             c["verified"].as_bool().unwrap(),
             "{what}: verified"
         );
-        let dk = max_diff(&o.solution.kappas, c["kappa"].as_array().unwrap());
+        let dk = max_diff(&o.checked.solution.kappas, c["kappa"].as_array().unwrap());
         assert!(dk <= 1e-9, "{what}: kappa differs by {dk:e}");
         if let Some(beta) = c.get("beta").and_then(Value::as_array) {
-            let ours: Vec<f64> = o.plan.samples.iter().map(|s| s.z[2]).collect();
+            let ours: Vec<f64> = o.checked.plan.samples.iter().map(|s| s.z[2]).collect();
             let d = max_diff(&ours, beta);
             assert!(d <= 1e-9, "{what}: beta differs by {d:e}");
-            let ours: Vec<f64> = o.plan.samples.iter().map(|s| s.trailer_e_y()).collect();
+            let ours: Vec<f64> = o
+                .checked
+                .plan
+                .samples
+                .iter()
+                .map(|s| s.trailer_e_y())
+                .collect();
             let d = max_diff(&ours, c["trailer_e_y"].as_array().unwrap());
             assert!(d <= 1e-9, "{what}: trailer_e_y differs by {d:e}");
         }
         let m = &o.metrics;
         for (key, ours) in [
-            ("cost", o.solution.cost),
+            ("cost", o.checked.solution.cost),
             ("max_left", m.max_left),
             ("max_right", m.max_right),
             ("area_left", m.area_left),

@@ -33,26 +33,33 @@ fn every_preset_plans_the_uturn_and_passes_the_check() {
             "{} {objective}: {} units, {} ({} SQP iterations), verified {}",
             preset.name,
             v.units(),
-            o.status,
-            o.solution.iterations,
-            o.verified
+            o.checked.status,
+            o.checked.solution.iterations,
+            o.checked.verified
         );
-        if o.status == PlanStatus::Optimal {
-            assert!(o.verified, "{}: optimal but not verified", preset.name);
-            let text = path_csv(&o.plan);
+        if o.checked.status == PlanStatus::Optimal {
+            assert!(
+                o.checked.verified,
+                "{}: optimal but not verified",
+                preset.name
+            );
+            let text = path_csv(&o.checked.plan);
             assert!(text.starts_with(&path_header(v.units())));
             let plan = read_path_csv(&text, "path.csv", v.units()).unwrap();
             let rep = verify::check_problem(&problem, &plan);
             assert!(rep.ok, "{}: {:?}", preset.name, rep.summary());
             assert_eq!(o.metrics.units.len(), v.units());
         } else {
-            assert_eq!(o.status, PlanStatus::Infeasible, "{}", preset.name);
+            assert_eq!(o.checked.status, PlanStatus::Infeasible, "{}", preset.name);
             let names: Vec<&str> = v.bodies().map(|b| v.unit_name(b)).collect();
             assert!(
-                o.diagnosis.iter().any(|d| names.contains(&d.body.as_str())),
+                o.checked
+                    .diagnosis
+                    .iter()
+                    .any(|d| names.contains(&d.body.as_str())),
                 "{}: the diagnosis names no unit: {:?}",
                 preset.name,
-                o.diagnosis
+                o.checked.diagnosis
             );
         }
     }
@@ -64,9 +71,9 @@ fn the_check_rejects_a_shifted_unit() {
     let v: &Vehicle = &problem.vehicle;
     assert_eq!(v.units(), 4);
     let o = pipeline::run(&problem, &Settings::default());
-    assert_eq!(o.status, PlanStatus::Optimal);
+    assert_eq!(o.checked.status, PlanStatus::Optimal);
     for unit in 1..v.units() {
-        let mut plan = o.plan.clone();
+        let mut plan = o.checked.plan.clone();
         let row = plan.samples.len() / 2;
         plan.samples[row].poses[unit].x += 0.01;
         let rep = verify::check_problem(&problem, &plan);
@@ -94,12 +101,12 @@ fn an_infeasible_road_names_the_unit_of_a_chain() {
     sc.planner.ds = 0.25;
     let problem = sc.problem().unwrap();
     let o = pipeline::run(&problem, &Settings::default());
-    assert_eq!(o.status, PlanStatus::Infeasible);
-    assert!(!o.verified);
+    assert_eq!(o.checked.status, PlanStatus::Infeasible);
+    assert!(!o.checked.verified);
     let v = &problem.vehicle;
     let names: Vec<&str> = v.bodies().map(|b| v.unit_name(b)).collect();
-    assert!(!o.diagnosis.is_empty());
-    for d in &o.diagnosis {
+    assert!(!o.checked.diagnosis.is_empty());
+    for d in &o.checked.diagnosis {
         assert!(
             names.contains(&d.body.as_str()),
             "diagnosis body {:?} is not a unit of the A-double ({names:?})",

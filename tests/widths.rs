@@ -171,7 +171,7 @@ fn corner_widening_plans_and_is_checked_against_the_widened_edges() {
     let narrow = Scenario::from_toml(&curve("1.8", "1.8"), "narrow").expect("parse");
     let out = pipeline::run(&narrow.problem().expect("problem"), &Settings::default());
     assert_ne!(
-        out.status,
+        out.checked.status,
         PlanStatus::Optimal,
         "the unwidened curve is infeasible"
     );
@@ -179,12 +179,12 @@ fn corner_widening_plans_and_is_checked_against_the_widened_edges() {
     let wide = Scenario::from_toml(&curve(LEFT, RIGHT), "widened").expect("parse");
     let problem = wide.problem().expect("problem");
     let out = pipeline::run(&problem, &Settings::default());
-    assert_eq!(out.status, PlanStatus::Optimal);
-    assert!(out.verified);
+    assert_eq!(out.checked.status, PlanStatus::Optimal);
+    assert!(out.checked.verified);
 
     // Independent geometry: no body rectangle at a sample touches the widened edges, and
     // some crosses the unwidened ones (the plan needs the widening on both sides).
-    let rects = rectangles(&out.plan);
+    let rects = rectangles(&out.checked.plan);
     let [wl, wr] = edges(&wide, &LEFT_ST, &RIGHT_ST);
     let nearest = rects
         .iter()
@@ -212,7 +212,7 @@ fn corner_widening_plans_and_is_checked_against_the_widened_edges() {
     // The checker uses exactly these edges: moving every station inwards by a little less
     // than the clearance it proves keeps the plan valid; by a little more than the smallest
     // clearance over the motion makes it fail.
-    let rep = verify::check_problem(&problem, &out.plan);
+    let rep = verify::check_problem(&problem, &out.checked.plan);
     assert!(rep.ok);
     let (proved, least) = (rep.min_clearance_proved, rep.min_clearance);
     assert!(
@@ -231,7 +231,7 @@ fn corner_widening_plans_and_is_checked_against_the_widened_edges() {
         };
         let sc = Scenario::from_toml(&curve(&shift(&LEFT_ST), &shift(&RIGHT_ST)), "shifted")
             .expect("parse");
-        let rep = verify::check_problem(&sc.problem().expect("problem"), &out.plan);
+        let rep = verify::check_problem(&sc.problem().expect("problem"), &out.checked.plan);
         assert_eq!(rep.ok, ok, "edges moved in by {delta} m");
     }
 }

@@ -190,10 +190,10 @@ fn plan(
     let report = Report::new(&loaded.name, &problem, &outcome);
     Ok(Plan {
         name: loaded.name,
-        status: outcome.status.name().to_string(),
-        verified: outcome.verified,
+        status: outcome.checked.status.name().to_string(),
+        verified: outcome.checked.verified,
         report: serde_json::to_value(&report).map_err(value_error)?,
-        csv: path_csv(&outcome.plan),
+        csv: path_csv(&outcome.checked.plan),
     })
 }
 

@@ -159,7 +159,7 @@ pub fn write_plan_outputs(
     provenance: Option<Provenance>,
 ) -> Result<()> {
     let o = &run.outcome;
-    write(&dir.join("path.csv"), &path_csv(&o.plan))?;
+    write(&dir.join("path.csv"), &path_csv(&o.checked.plan))?;
     let mut report = Report::new(name, problem, o);
     report.provenance = provenance;
     write(&dir.join("report.json"), &report.to_json())?;
@@ -190,7 +190,7 @@ pub fn run(args: &CompareArgs) -> Result<i32> {
         bar.update(event, |r| {
             format!(
                 "{} ({:.1} s)",
-                r.outcome.status, r.outcome.solution.solve_time_s
+                r.outcome.checked.status, r.outcome.checked.solution.solve_time_s
             )
         })
     })?;

@@ -154,10 +154,10 @@ pub fn run(args: &DriveArgs) -> Result<i32> {
                 ),
                 format!(
                     "driven (truth vehicle): check {}, max left {:.2} m, max right {:.2} m, min clearance {:.3} m",
-                    if outcome.verified { "passed" } else { "FAILED" },
+                    if outcome.checked.verified { "passed" } else { "FAILED" },
                     m.max_left,
                     m.max_right,
-                    outcome.check.min_clearance
+                    outcome.checked.check.min_clearance
                 ),
             ],
             ..Default::default()
@@ -165,7 +165,10 @@ pub fn run(args: &DriveArgs) -> Result<i32> {
         write(
             &dir.join("plan.svg"),
             &plan_figure_with(
-                &format!("{name}: driven swept path{}", mark(outcome.verified)),
+                &format!(
+                    "{name}: driven swept path{}",
+                    mark(outcome.checked.verified)
+                ),
                 &driven.truth_problem,
                 outcome,
                 &figure,
@@ -209,13 +212,13 @@ pub fn run(args: &DriveArgs) -> Result<i32> {
         if let Some(o) = &outcome {
             say(&format!(
                 "driven: cost {:.4}, max left {:.2} m, max right {:.2} m, min clearance {:.3} m; check with the truth vehicle {}",
-                o.solution.cost,
+                o.checked.solution.cost,
                 o.metrics.max_left,
                 o.metrics.max_right,
-                o.check.min_clearance,
-                if o.verified { "passed" } else { "FAILED" }
+                o.checked.check.min_clearance,
+                if o.checked.verified { "passed" } else { "FAILED" }
             ));
-            for line in o.check.summary() {
+            for line in o.checked.check.summary() {
                 say(&format!("  {line}"));
             }
         }
@@ -229,6 +232,6 @@ pub fn run(args: &DriveArgs) -> Result<i32> {
             dir.display()
         ));
     }
-    let ok = driven.stopped.is_none() && outcome.as_ref().is_some_and(|o| o.verified);
+    let ok = driven.stopped.is_none() && outcome.as_ref().is_some_and(|o| o.checked.verified);
     Ok(if ok { 0 } else { EXIT_NOT_OPTIMAL })
 }

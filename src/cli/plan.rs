@@ -171,7 +171,7 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
     // Only a plan that passed the independent check is written as path.csv. A plan that
     // violates a constraint is written only on request, under a name that cannot be mistaken
     // for a valid plan, and the report says so.
-    let violating = !outcome.verified;
+    let violating = !outcome.checked.verified;
     let plan_file = match (violating, args.allow_violation) {
         (false, _) => Some(PLAN_FILE),
         (true, true) => Some(VIOLATING_PLAN_FILE),
@@ -185,7 +185,7 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         }
     }
     if let Some(file) = plan_file {
-        write(&dir.join(file), &path_csv(&outcome.plan))?;
+        write(&dir.join(file), &path_csv(&outcome.checked.plan))?;
     }
     let mut json = serde_json::to_value(&report).context("cannot serialise the report")?;
     if let Some(obj) = json.as_object_mut() {
@@ -234,21 +234,21 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         ));
         say(&format!(
             "status {}{}, {} SQP iterations, solve time {:.3} s",
-            outcome.status,
-            if outcome.verified {
+            outcome.checked.status,
+            if outcome.checked.verified {
                 ", verified"
             } else {
                 ", NOT verified"
             },
-            outcome.solution.iterations,
-            outcome.solution.solve_time_s
+            outcome.checked.solution.iterations,
+            outcome.checked.solution.solve_time_s
         ));
         let m = &outcome.metrics;
         say(&format!(
             "max left {:.2} m, max right {:.2} m, a_L - a_R {:.1} m^2, min clearance {:.3} m",
-            m.max_left, m.max_right, m.area_left_minus_right, outcome.check.min_clearance
+            m.max_left, m.max_right, m.area_left_minus_right, outcome.checked.check.min_clearance
         ));
-        for d in &outcome.diagnosis {
+        for d in &outcome.checked.diagnosis {
             let unit = if d.constraint.starts_with("curvature") {
                 "1/m"
             } else {
@@ -287,6 +287,7 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
             )),
         }
         for d in outcome
+            .checked
             .diagnosis
             .iter()
             .filter(|d| d.constraint == "curvature")
@@ -295,6 +296,7 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         }
         for (side, c) in [("left", "road_left"), ("right", "road_right")] {
             let need = outcome
+                .checked
                 .diagnosis
                 .iter()
                 .filter(|d| d.constraint == c)

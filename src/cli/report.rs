@@ -168,7 +168,7 @@ pub fn run(args: &ReportArgs) -> Result<i32> {
     }
     let bar = BatchBar::new(problems.len(), args.quiet);
     let runs = compare(problems, &Settings::default(), args.jobs, &|event| {
-        bar.update(event, |r| r.outcome.status.to_string())
+        bar.update(event, |r| r.outcome.checked.status.to_string())
     })?;
     bar.finish();
     let pick = |t: Tag| -> Vec<&ObjectiveRun> {
@@ -894,10 +894,10 @@ fn results_md(d: &ReportData) -> String {
         let _ = writeln!(
             s,
             "| {}{} | {} | {:.2} ({paper_time}) | {:.2} | {:.2} | {:+.1} | {:.2} | {:.2} | {} |\n",
-            run.outcome.status,
-            if run.outcome.verified { ", verified" } else { ", NOT verified" },
-            run.outcome.solution.iterations,
-            run.outcome.solution.solve_time_s,
+            run.outcome.checked.status,
+            if run.outcome.checked.verified { ", verified" } else { ", NOT verified" },
+            run.outcome.checked.solution.iterations,
+            run.outcome.checked.solution.solve_time_s,
             m.max_left,
             m.max_right,
             m.area_left_minus_right,

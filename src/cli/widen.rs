@@ -49,7 +49,7 @@ pub fn run(args: &WidenArgs) -> Result<i32> {
     write_scenarios(dir, &name, &scenario)?;
     write(&dir.join("widened.toml"), &widened_toml(&name, &w))?;
     write(&dir.join("widening.csv"), &widening_csv(&w))?;
-    write(&dir.join("path.csv"), &path_csv(&w.outcome.plan))?;
+    write(&dir.join("path.csv"), &path_csv(&w.outcome.checked.plan))?;
     let (dl, dr) = diagnosis_areas(&w.original, &w.original_problem.road);
     let report = Report::new(&name, &w.problem, &w.outcome).with_provenance(provenance(
         &args.scenario,
@@ -61,7 +61,10 @@ pub fn run(args: &WidenArgs) -> Result<i32> {
         obj.insert("widening_area_left".into(), w.area_left.into());
         obj.insert("widening_area_right".into(), w.area_right.into());
         obj.insert("widened_feasible".into(), w.feasible().into());
-        obj.insert("original_status".into(), w.original.status.name().into());
+        obj.insert(
+            "original_status".into(),
+            w.original.checked.status.name().into(),
+        );
         obj.insert("diagnosis_widening_area_left".into(), dl.into());
         obj.insert("diagnosis_widening_area_right".into(), dr.into());
         obj.insert(
@@ -100,12 +103,12 @@ pub fn run(args: &WidenArgs) -> Result<i32> {
     if !args.quiet {
         println!(
             "{name}: original road {}; widened by {:.1} m² on the left, {:.1} m² on the right (the diagnosis's sufficient widening: {:.1} / {:.1} m²)",
-            w.original.status, w.area_left, w.area_right, dl, dr
+            w.original.checked.status, w.area_left, w.area_right, dl, dr
         );
         println!(
             "widened road: status {}, {}; {} rounds; wrote {}/{{widening.csv, widened.toml, widening.svg, path.csv, plan.svg, plan.html, report.json}}",
-            w.outcome.status,
-            if w.outcome.verified { "verified" } else { "NOT verified" },
+            w.outcome.checked.status,
+            if w.outcome.checked.verified { "verified" } else { "NOT verified" },
             w.rounds.len(),
             dir.display()
         );
@@ -118,8 +121,8 @@ fn widened_toml(name: &str, w: &Widening) -> String {
         "# {name} widened by `tractrix widen`: {:.2} m² on the left, {:.2} m² on the right\n# (widths as stations; `tractrix plan` on this file plans {} and {}).\n{}",
         w.area_left,
         w.area_right,
-        w.outcome.status,
-        if w.outcome.verified { "verified" } else { "NOT verified" },
+        w.outcome.checked.status,
+        if w.outcome.checked.verified { "verified" } else { "NOT verified" },
         w.scenario.to_toml()
     )
 }
@@ -140,8 +143,8 @@ fn widening_figure(title: &str, w: &Widening) -> MapFigure {
         "widened area {:.1} m² left, {:.1} m² right (s-e plane); widened road plans {}{}",
         w.area_left,
         w.area_right,
-        w.outcome.status,
-        if w.outcome.verified {
+        w.outcome.checked.status,
+        if w.outcome.checked.verified {
             ", verified"
         } else {
             ", NOT verified"

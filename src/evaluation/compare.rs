@@ -132,11 +132,11 @@ impl TableRow {
             area_right: m.area_right,
             area_left_ground: m.area_left_ground,
             area_right_ground: m.area_right_ground,
-            solve_time_s: run.outcome.solution.solve_time_s,
-            sqp_iterations: run.outcome.solution.iterations,
-            cost: run.outcome.solution.cost,
-            status: run.outcome.status,
-            verified: run.outcome.verified,
+            solve_time_s: run.outcome.checked.solution.solve_time_s,
+            sqp_iterations: run.outcome.checked.solution.iterations,
+            cost: run.outcome.checked.solution.cost,
+            status: run.outcome.checked.status,
+            verified: run.outcome.checked.verified,
         }
     }
 
@@ -240,7 +240,7 @@ impl AfterCurve {
             Some(exit) => exit + p.vehicle.overall_length(),
             None => f64::NEG_INFINITY,
         };
-        let samples = &run.outcome.plan.samples;
+        let samples = &run.outcome.checked.plan.samples;
         let mut window: Vec<_> = samples.iter().filter(|x| x.s >= s_from).collect();
         if window.is_empty() {
             window = samples.iter().rev().take(1).collect();

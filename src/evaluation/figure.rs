@@ -45,10 +45,10 @@ fn label(run: &ObjectiveRun) -> String {
         m.max_left,
         m.max_right,
         m.area_left_minus_right,
-        if run.outcome.status == crate::pipeline::PlanStatus::Optimal {
+        if run.outcome.checked.status == crate::pipeline::PlanStatus::Optimal {
             String::new()
         } else {
-            format!(" [{}]", run.outcome.status)
+            format!(" [{}]", run.outcome.checked.status)
         }
     )
 }

@@ -1,6 +1,6 @@
 //! Evaluation of the planner after the paper's section 4: the five objectives run side by
-//! side on one scenario ([`compare`]), the discrete search for the `K` of weighted-centering
-//! over a family of U-turns ([`tune_k`]), the figures of both ([`figure`]), and the paper's
+//! side on one scenario ([`compare`](mod@compare)), the discrete search for the `K` of weighted-centering
+//! over a family of U-turns ([`tune_k`](mod@tune_k)), the figures of both ([`figure`]), and the paper's
 //! published numbers to compare against ([`paper`]).
 //!
 //! Runs are independent plans, so they are spread over a thread pool ([`batch`]); each plan

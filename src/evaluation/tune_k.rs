@@ -263,14 +263,14 @@ pub fn search_k(
         let pt = KPoint {
             road: *r,
             k: *k,
-            status: o.status,
-            verified: o.verified,
+            status: o.checked.status,
+            verified: o.checked.verified,
             area_left_minus_right: o.metrics.area_left_minus_right,
             ground_left_minus_right: o.metrics.area_left_ground - o.metrics.area_right_ground,
             max_left: o.metrics.max_left,
             max_right: o.metrics.max_right,
-            solve_time_s: o.solution.solve_time_s,
-            sqp_iterations: o.solution.iterations,
+            solve_time_s: o.checked.solution.solve_time_s,
+            sqp_iterations: o.checked.solution.iterations,
         };
         progress(Progress::Done {
             plan: &plan,

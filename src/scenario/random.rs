@@ -228,7 +228,7 @@ fn box_polygon(road: &Road, s0: f64, s1: f64, e0: f64, e1: f64) -> Vec<[f64; 2]>
 const ATTEMPTS: usize = 200;
 
 /// A scenario with a plan that keeps [`CERTIFIED_CLEARANCE`] from everything (see the module
-/// documentation). Deterministic in `seed`; `None` only if [`ATTEMPTS`] draws all fail.
+/// documentation). Deterministic in `seed`; `None` only if all `ATTEMPTS` draws fail.
 pub fn feasible(seed: u64, opts: &Options) -> Option<Scenario> {
     let mut rng = Rng::new(seed);
     (0..ATTEMPTS).find_map(|_| try_feasible(&mut rng, opts))
@@ -316,7 +316,7 @@ fn certified(sc: &Scenario, plan: &Plan) -> bool {
 }
 
 /// A scenario with random widths and obstacles anywhere on the road; it may have no plan.
-/// Deterministic in `seed`; passes validation; `None` only if [`ATTEMPTS`] draws all fail.
+/// Deterministic in `seed`; passes validation; `None` only if all `ATTEMPTS` draws fail.
 pub fn arbitrary(seed: u64, opts: &Options) -> Option<Scenario> {
     let mut rng = Rng::new(seed);
     for _ in 0..ATTEMPTS {
