@@ -93,9 +93,11 @@ impl PlanStatus {
         let names: Vec<&str> = statuses.iter().map(|s| s.name()).collect();
         names.join(", ")
     }
+}
 
-    /// The outcome's status for an SQP status, before the independent check.
-    fn from_sqp(status: Status) -> PlanStatus {
+/// The outcome's status for an SQP status, before the independent check.
+impl From<Status> for PlanStatus {
+    fn from(status: Status) -> PlanStatus {
         match status {
             Status::Optimal => PlanStatus::Optimal,
             Status::Infeasible => PlanStatus::Infeasible,
@@ -368,7 +370,7 @@ pub fn check_until(problem: &Problem, solution: Solution, deadline: Option<Insta
         Status::Optimal if verified => PlanStatus::Optimal,
         Status::Optimal if check.unfinished => PlanStatus::TimeLimit,
         Status::Optimal => PlanStatus::VerificationFailed,
-        other => PlanStatus::from_sqp(other),
+        other => PlanStatus::from(other),
     };
     // A verified plan holds every constraint: there is nothing to diagnose, and an on-board
     // replan stopped by its deadline or after one real-time iteration must not spend an

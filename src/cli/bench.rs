@@ -7,6 +7,7 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use tractrix::drive::{drive, DriveSettings};
 use tractrix::ocp::Objective;
+use tractrix::pipeline::PlanStatus;
 use tractrix::qp::QpChoice;
 use tractrix::scenario::{builtin, builtin_names, Scenario, SegmentFile};
 use tractrix::sqp::{self, Settings};
@@ -219,7 +220,7 @@ fn run_case(
         case: label,
         qp: qp.name().into(),
         n: problem.n,
-        status: sol.status.name().into(),
+        status: PlanStatus::from(sol.status).name().into(),
         median_s: median,
         worst_s: *times.last().expect("non-empty"),
         sqp_iterations: sol.iterations,

@@ -263,14 +263,7 @@ impl ReferenceLine {
             let seg = &self.segments[self.segment_index(s)];
             let u = s - seg.s0;
             if !seg.is_curved() {
-                let (sn, cs) = seg.start_sin_cos();
-                let frame = Frame {
-                    x: seg.x0 + u * cs,
-                    y: seg.y0 + u * sn,
-                    theta: seg.theta0,
-                    kappa: 0.0,
-                };
-                return (frame, [cs, sn]);
+                return seg.line_frame(u);
             }
             // About the centre c: p(u) - c = (sin, -cos)(theta(u)) / k; its coordinates are
             // exact to round-off times the radius.
@@ -428,21 +421,9 @@ impl ReferenceLine {
         // paper-obstacles j3 is sensitive to those: it lost its convergence.)
         let (frame, tangent, e) = match seg {
             Some(seg) if !seg.is_curved() => {
-                let (sn, cs) = seg.start_sin_cos();
-                let u = sf - seg.s0;
-                let (x, y) = (seg.x0 + u * cs, seg.y0 + u * sn);
-                let e = -(p[0] - x) * sn + (p[1] - y) * cs;
-                let theta = seg.theta0;
-                (
-                    Frame {
-                        x,
-                        y,
-                        theta,
-                        kappa: 0.0,
-                    },
-                    [cs, sn],
-                    e,
-                )
+                let (f, t) = seg.line_frame(sf - seg.s0);
+                let e = -(p[0] - f.x) * t[1] + (p[1] - f.y) * t[0];
+                (f, t, e)
             }
             _ => {
                 let f = self.frame_on(piece, sf);

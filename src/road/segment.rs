@@ -112,6 +112,19 @@ impl Segment {
         self.trig0
     }
 
+    /// Frame and unit tangent `(cos, sin)` at local arc length `u` of a straight segment
+    /// (`k0 = k1 = 0`), from the cached start heading: no trigonometry.
+    pub fn line_frame(&self, u: f64) -> (Frame, [f64; 2]) {
+        let (sn, cs) = self.trig0;
+        let frame = Frame {
+            x: self.x0 + u * cs,
+            y: self.y0 + u * sn,
+            theta: self.theta0,
+            kappa: 0.0,
+        };
+        (frame, [cs, sn])
+    }
+
     /// Centre of curvature of an arc (`k0 == k1 != 0`): the start point plus the unit normal
     /// over the curvature.
     pub fn arc_centre(&self) -> [f64; 2] {

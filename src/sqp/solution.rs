@@ -22,20 +22,6 @@ pub enum Status {
     TimeLimit,
 }
 
-impl Status {
-    /// Name used in `report.json`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Status::Optimal => "optimal",
-            Status::Infeasible => "infeasible",
-            Status::MaxIterations => "max_iterations",
-            Status::QpFailure => "qp_failure",
-            Status::InvalidStart => "invalid_start",
-            Status::TimeLimit => "time_limit",
-        }
-    }
-}
-
 /// Where the solve time went.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct Timing {
