@@ -117,6 +117,50 @@ class Piece:
                 sy = sy + 0.5 * wg * ca.sin(th)
         return self.x0 + h * sx, self.y0 + h * sy
 
+    def xy_sym_cheb(self, u):
+        """Like xy_sym, but a clothoid's displacement from its start is a Chebyshev series on
+        [0, length] fitted to the quadrature (see `cheb`), evaluated by Clenshaw's recurrence:
+        ~2 x 30 multiplications instead of 16 sines and cosines per metre of clothoid, for
+        every foot point of ExactPeer. Outside [0, length] (where frame_sym does not select
+        this piece) the argument is clamped, so that no huge powers enter the graph."""
+        if self.k0 == self.k1:
+            return self.xy_sym(u)
+        a, b, cx, cy = self.cheb()
+        t = ca.fmin(ca.fmax((2.0 * u - (a + b)) / (b - a), -1.0), 1.0)
+        return self.x0 + clenshaw(cx, t), self.y0 + clenshaw(cy, t)
+
+    def cheb(self, tol: float = 1e-12):
+        """(a, b, cx, cy): Chebyshev coefficients of x(u) - x0 and y(u) - y0 on [a, b] =
+        [0, length], of the lowest degree whose largest error on a fine grid is below tol m
+        (checked against the quadrature, not assumed)."""
+        if getattr(self, "_cheb", None) is None:
+            a, b = 0.0, self.length
+            grid = np.linspace(a, b, 400)
+            exact = np.array([self.xy(u) for u in grid]) - (self.x0, self.y0)
+            tg = (2.0 * grid - (a + b)) / (b - a)
+            for deg in range(6, 60, 2):
+                nodes = np.cos(np.pi * (np.arange(deg + 1) + 0.5) / (deg + 1))
+                uu = 0.5 * (a + b) + 0.5 * (b - a) * nodes
+                vals = np.array([self.xy(u) for u in uu]) - (self.x0, self.y0)
+                cx = np.polynomial.chebyshev.chebfit(nodes, vals[:, 0], deg)
+                cy = np.polynomial.chebyshev.chebfit(nodes, vals[:, 1], deg)
+                err = max(np.max(np.abs(np.polynomial.chebyshev.chebval(tg, cx) - exact[:, 0])),
+                          np.max(np.abs(np.polynomial.chebyshev.chebval(tg, cy) - exact[:, 1])))
+                if err < tol:
+                    break
+            else:
+                raise ValueError(f"clothoid at s = {self.s0}: no Chebyshev fit to {tol} m")
+            self._cheb = (a, b, cx, cy)
+        return self._cheb
+
+
+def clenshaw(c, t):
+    """sum_k c_k T_k(t) (symbolic t)."""
+    b1, b2 = 0.0, 0.0
+    for ck in c[:0:-1]:
+        b1, b2 = ck + 2.0 * t * b1 - b2, b1
+    return c[0] + t * b1 - b2
+
 
 class Road:
     """Reference line of pieces from a start pose, straight tangents beyond both ends, and
@@ -211,15 +255,16 @@ class Road:
         return s, -(q[0] - x) * math.sin(th) + (q[1] - y) * math.cos(th)
 
     # --- symbolic --------------------------------------------------------------------------
-    def frame_sym(self, s):
+    def frame_sym(self, s, cheb: bool = False):
         """(x, y, theta) at symbolic arc length s: piecewise closed forms selected by if_else
-        (exact; C1 in s, the curvature jumps at the joints)."""
+        (exact; C1 in s, the curvature jumps at the joints). cheb: clothoids by their
+        Chebyshev series (Piece.xy_sym_cheb, within 1e-12 m of the quadrature)."""
         x, y, th = self.end
         u = s - self.length
         ex, ey, eth = x + u * math.cos(th), y + u * math.sin(th), th + 0 * s
         for p in reversed(self.pieces):
             u = s - p.s0
-            px, py = p.xy_sym(u)
+            px, py = p.xy_sym_cheb(u) if cheb else p.xy_sym(u)
             pth = p.theta(u)
             upper = p.s0 + p.length
             ex = ca.if_else(s < upper, px, ex)
@@ -893,7 +938,7 @@ class ExactPeer:
 
         # Foot points: residual and lateral offset at the point's own foot point.
         qs, sfs = ca.SX.sym("q", 2), ca.SX.sym("sf")
-        fx, fy, fth = sc.road.frame_sym(sfs)
+        fx, fy, fth = sc.road.frame_sym(sfs, cheb=True)
         dx, dy = qs[0] - fx, qs[1] - fy
         f_foot = ca.Function("foot", [qs, sfs],
                              [ca.vertcat(dx * ca.cos(fth) + dy * ca.sin(fth),
