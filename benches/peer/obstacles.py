@@ -132,9 +132,12 @@ def main():
     ap.add_argument("--expand", action="store_true",
                     help="expand the peer's NLP to CasADi SX: IPOPT runs ~2.5x faster, the "
                          "build takes ~10x longer")
+    ap.add_argument("--max-time", type=float, default=600.0,
+                    help="IPOPT's wall-time limit per solve, s (default 600)")
     ap.add_argument("--keep", metavar="DIR", help="keep scenarios and plans in DIR")
     a = ap.parse_args()
     peer.EXPAND = a.expand
+    peer.MAX_WALL_TIME = a.max_time
     cmd = tractrix_cmd(a.tractrix)
     objectives = [o.strip() for o in a.objectives.split(",") if o.strip()]
     work = Path(a.keep) if a.keep else Path(tempfile.mkdtemp(prefix="tractrix-obstacles-"))

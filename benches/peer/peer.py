@@ -19,8 +19,15 @@ OCP (tractrix's, matched):
                       optionally the 4 corners of both bodies inside the road edges minus
                       the margin (off by default: inactive on the paper scenarios).
 
-Usage as a library: see compare.py. As a script:
-  python peer.py SCENARIO.toml [--objective j1|j2|j3] [--corners]
+ExactPeer: the same OCP with exact body geometry (README "Obstacles"): every outline point of
+both bodies inside the road edges minus the margin, and per (pose, body, obstacle) a
+separating line between the body rectangle and the convex obstacle polygon with the margin;
+objectives j1..j5.
+
+Usage as a library: see compare.py and obstacles.py. As a script:
+  python peer.py SCENARIO.toml [--objective j1..j5] [--corners]
+  python peer.py SCENARIO.toml --exact [--warm PATH.csv] [--write-path OUT.csv]
+(the exact model is used whenever the scenario has obstacles or the objective is j4/j5).
 """
 
 from __future__ import annotations
@@ -53,7 +60,8 @@ MARGIN = 0.05  # lateral safety margin of the body constraints, m
 # Gauss-Legendre, 8 points on [-1, 1] (for clothoids).
 GL_X, GL_W = np.polynomial.legendre.leggauss(8)
 CLOTHOID_PANEL = 1.0  # longest quadrature panel along a clothoid, m
-EXPAND = False
+EXPAND = False  # ExactPeer: expand the MX graph to SX (faster IPOPT, much slower build)
+MAX_WALL_TIME = 600.0  # ExactPeer: IPOPT's wall-time limit per solve, s
 
 
 # ---------------------------------------------------------------------------------------------
@@ -1054,6 +1062,7 @@ class ExactPeer:
             "expand": EXPAND,
             # tractrix's checker holds the curvature limits to 1e-12: no relaxed bounds.
             "ipopt.bound_relax_factor": 0.0,
+            "ipopt.max_wall_time": MAX_WALL_TIME,
             "ipopt.tol": 1e-8,
             "ipopt.linear_solver": "mumps",
             "ipopt.max_iter": 3000,
