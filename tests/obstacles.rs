@@ -79,3 +79,33 @@ fn obstacle_plan_clears_both_obstacles_and_stays_on_the_road() {
     assert!(passed[0][1], "the trailer should pass close to obstacle 0");
     assert!(passed[1][0], "the tractor should pass close to obstacle 1");
 }
+
+/// Generated scenarios with boxes in the way of the unobstructed optimum
+/// (`random::obstructed`): every one has a verified optimal plan, and the plan passes its
+/// nearest box close by (the box binds), which is what those scenarios exist for. The
+/// clearance is measured by the independent check on the exact rectangles and polygons.
+#[test]
+fn generated_obstructions_bind_and_are_passed() {
+    use tractrix::scenario::random::{obstructed, Options};
+    let opts = Options {
+        objectives: vec!["j3".into()],
+        max_length: 80.0,
+        ..Options::default()
+    };
+    for seed in 0..6 {
+        let sc = obstructed(seed, &opts).expect("an obstructed scenario");
+        let problem = sc.problem().unwrap();
+        let o = pipeline::run(&problem, &Settings::default());
+        assert!(
+            o.checked.is_verified_optimum(),
+            "seed {seed}: {}",
+            o.checked.status
+        );
+        let clearance = o.checked.check.min_clearance_obstacle;
+        println!("seed {seed}: obstacle clearance {clearance:.4} m");
+        assert!(
+            clearance >= 0.0 && clearance < problem.margin + 0.15,
+            "seed {seed}: the nearest box is {clearance} m away"
+        );
+    }
+}

@@ -6,14 +6,19 @@
 //!   (checked with [`crate::verify`] before the scenario is returned). The known plan is the
 //!   planner's first iterate — the reference line's curvature, rate limited, open loop —
 //!   which is a plan in its own right.
+//! - [`obstructed`]: a [`feasible`] road without obstacles, then boxes placed where its
+//!   optimal plan sweeps but its known plan keeps clear: the known plan still proves the
+//!   scenario feasible, and the optimum of the obstructed scenario has to give way to the
+//!   boxes, so they bind. For tests and benchmarks of the obstacle constraints.
 //! - [`arbitrary`]: the same kind of road with random widths and obstacles anywhere on it;
 //!   such a scenario may well have no plan.
 
 use super::{InitialSpec, ObstacleSpec, PlannerSpec, RoadSpec, Scenario, SegmentFile, VehicleSpec};
+use crate::metrics::ProfileColumn;
 use crate::ocp::{Evaluation, Evaluator, Objective};
 use crate::plan::Plan;
 use crate::road::Road;
-use crate::{metrics, sqp, verify};
+use crate::{metrics, pipeline, sqp, verify};
 
 /// Clearance a [`feasible`] scenario's known plan keeps from every edge and obstacle, m.
 pub const CERTIFIED_CLEARANCE: f64 = 0.3;
@@ -224,6 +229,22 @@ fn box_polygon(road: &Road, s0: f64, s1: f64, e0: f64, e1: f64) -> Vec<[f64; 2]>
     vec![a.offset(e0), b.offset(e0), b.offset(e1), a.offset(e1)]
 }
 
+/// A polygon turned by `angle` (rad, counter-clockwise) about the mean of its vertices.
+fn turned(polygon: Vec<[f64; 2]>, angle: f64) -> Vec<[f64; 2]> {
+    let n = polygon.len().max(1) as f64;
+    let (cx, cy) = polygon
+        .iter()
+        .fold((0.0, 0.0), |(x, y), p| (x + p[0] / n, y + p[1] / n));
+    let (sa, ca) = angle.sin_cos();
+    polygon
+        .into_iter()
+        .map(|[x, y]| {
+            let (dx, dy) = (x - cx, y - cy);
+            [cx + ca * dx - sa * dy, cy + sa * dx + ca * dy]
+        })
+        .collect()
+}
+
 /// Attempts a generator makes before it gives up.
 const ATTEMPTS: usize = 200;
 
@@ -315,6 +336,85 @@ fn certified(sc: &Scenario, plan: &Plan) -> bool {
     rep.ok && rep.min_clearance_proved >= CERTIFIED_CLEARANCE
 }
 
+/// A [`feasible`] scenario without obstacles (`opts.max_obstacles` ignored there), then 1 to
+/// `opts.max_obstacles` boxes from a road edge into the room its optimal plan sweeps, each
+/// [`CERTIFIED_CLEARANCE`] clear of the known plan's sweep and at least [`MIN_INTRUSION`]
+/// into the optimum's before it is turned by up to 0.6 rad about its centre (see the module
+/// documentation; a turned box that the known plan does not clear is dropped). Deterministic in `seed`; `None` only
+/// if no draw within `ATTEMPTS` has room for a box (or `opts.max_obstacles` is 0).
+pub fn obstructed(seed: u64, opts: &Options) -> Option<Scenario> {
+    if opts.max_obstacles == 0 {
+        return None;
+    }
+    let mut rng = Rng::new(seed);
+    let clear = Options {
+        max_obstacles: 0,
+        ..opts.clone()
+    };
+    (0..ATTEMPTS).find_map(|_| try_obstructed(&mut rng, &clear, opts.max_obstacles))
+}
+
+/// How far a box of [`obstructed`] reaches into the sweep of the unobstructed optimum, m.
+pub const MIN_INTRUSION: f64 = 0.1;
+
+fn try_obstructed(rng: &mut Rng, opts: &Options, max_obstacles: usize) -> Option<Scenario> {
+    let mut sc = try_feasible(rng, opts)?;
+    let known = known_plan(&sc)?;
+    let pb = sc.problem().ok()?;
+    let out = pipeline::run(&pb, &sqp::Settings::default());
+    if !out.checked.is_verified_optimum() {
+        return None;
+    }
+    let plan = &out.checked.plan;
+    let profile = |p: &Plan| metrics::compute_with(&pb.road, &pb.vehicle, &[], p, 0.25).profile;
+    let (known_sweep, optimal_sweep) = (profile(&known), profile(plan));
+    let length = pb.road.length();
+    let wanted = 1 + rng.index(max_obstacles);
+    for _ in 0..40 {
+        if sc.obstacles.len() == wanted {
+            break;
+        }
+        let half = rng.range(0.5, 3.0);
+        let centre = rng.range(half + 2.0, (length - half - 2.0).max(half + 2.0));
+        let (s0, s1) = (centre - half, centre + half);
+        let left = rng.chance(0.5);
+        // The known plan's sweep a metre either side (the box's straight sides cut chords of
+        // a curved road), the optimum's within the box.
+        let reach = |sweep: &[ProfileColumn], a: f64, b: f64| {
+            let cols = sweep.iter().filter(|c| c.s >= a && c.s <= b);
+            cols.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+                (lo.min(c.e_min), hi.max(c.e_max))
+            })
+        };
+        let (k_lo, k_hi) = reach(&known_sweep, s0 - 1.0, s1 + 1.0);
+        let (o_lo, o_hi) = reach(&optimal_sweep, s0, s1);
+        let (e0, e1) = if left {
+            (
+                k_hi + CERTIFIED_CLEARANCE,
+                pb.road.left_width(centre) - 0.05,
+            )
+        } else {
+            (
+                -pb.road.right_width(centre) + 0.05,
+                k_lo - CERTIFIED_CLEARANCE,
+            )
+        };
+        let intrusion = if left { o_hi - e0 } else { e1 - o_lo };
+        if !(intrusion >= MIN_INTRUSION && e1 - e0 >= 0.3) {
+            continue;
+        }
+        // Turned about its centre, so that a corner rather than a side faces the vehicle.
+        sc.obstacles.push(ObstacleSpec {
+            polygon: turned(box_polygon(&pb.road, s0, s1, e0, e1), rng.range(-0.6, 0.6)),
+            pass: None,
+        });
+        if !certified(&sc, &known) {
+            sc.obstacles.pop();
+        }
+    }
+    (!sc.obstacles.is_empty()).then_some(sc)
+}
+
 /// A scenario with random widths and obstacles anywhere on the road; it may have no plan.
 /// Deterministic in `seed`; passes validation; `None` only if all `ATTEMPTS` draws fail.
 pub fn arbitrary(seed: u64, opts: &Options) -> Option<Scenario> {
@@ -367,6 +467,9 @@ mod tests {
             let b = arbitrary(seed, &opts).expect("an arbitrary scenario");
             assert_eq!(Some(&b), arbitrary(seed, &opts).as_ref());
             assert!(b.problem().is_ok());
+            let c = obstructed(seed, &opts).expect("an obstructed scenario");
+            assert_eq!(Some(&c), obstructed(seed, &opts).as_ref());
+            assert!(c.problem().is_ok() && !c.obstacles.is_empty());
         }
     }
 }
