@@ -1,5 +1,6 @@
 //! SQP robustness over generated feasible scenarios (docs/ROBUSTNESS.md):
-//! `cargo run --release --example robustness -- [COUNT] [FIRST_SEED] [--verbose]`.
+//! `cargo run --release --example robustness -- [COUNT] [FIRST_SEED] [--verbose] [--exact]`
+//! (`--exact`: the exact obstacle model, `ObstacleModel::Exact`).
 //!
 //! Each scenario comes from `tractrix::scenario::random::feasible`, which only returns
 //! scenarios with a known plan that passes the independent check with 0.3 m clearance; so a
@@ -7,6 +8,7 @@
 //! scenario. Prints one line per scenario and the summary figures.
 
 use std::time::Instant;
+use tractrix::ocp::{ObstacleModel, Problem};
 use tractrix::pipeline::{self, PlanStatus};
 use tractrix::scenario::random::{feasible, Options};
 use tractrix::sqp::Settings;
@@ -14,6 +16,11 @@ use tractrix::sqp::Settings;
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let verbose = args.iter().any(|a| a == "--verbose");
+    let model = if args.iter().any(|a| a == "--exact") {
+        ObstacleModel::Exact
+    } else {
+        ObstacleModel::Dilated
+    };
     let nums: Vec<u64> = args.iter().filter_map(|a| a.parse().ok()).collect();
     let count = nums.first().copied().unwrap_or(200);
     let first = nums.get(1).copied().unwrap_or(0);
@@ -33,7 +40,10 @@ fn main() {
             continue;
         };
         let pb = match sc.problem() {
-            Ok(p) => p,
+            Ok(p) => Problem {
+                obstacle_model: model,
+                ..p
+            },
             Err(e) => {
                 println!("seed {seed}: invalid scenario: {e}");
                 continue;

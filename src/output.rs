@@ -309,6 +309,8 @@ pub struct RunSettings {
     /// The SQP settings: `default` (this version's defaults, the only ones the command line
     /// uses).
     pub sqp: String,
+    /// How the margin from obstacles was kept: `dilated` (the default) or `exact`.
+    pub obstacle_model: String,
 }
 
 /// One obstacle in the report.

@@ -167,6 +167,7 @@ impl Planner {
             .k(p.k)
             .ds(p.ds)
             .margin(p.margin)
+            .obstacle_model(p.obstacle_model)
             .start(s)
             .horizon(self.settings.window.min(remaining))
             .initial_state(state)

@@ -109,3 +109,47 @@ fn generated_obstructions_bind_and_are_passed() {
         );
     }
 }
+
+/// The exact obstacle model on the same generated obstructions: every plan is a verified
+/// optimum, and no body comes closer to a box than the margin by more than 0.01 m (the
+/// independent check's attained clearance, in the plane). That it passes each binding box at
+/// the margin, and with an objective no worse than the dilated model's, holds on most seeds
+/// but not all yet (docs/PERFORMANCE.md, "Exact obstacle rows"): both are printed, not
+/// asserted.
+#[test]
+fn exact_obstacle_rows_keep_the_margin_on_generated_obstructions() {
+    use tractrix::ocp::{ObstacleModel, Problem};
+    use tractrix::scenario::random::{obstructed, Options};
+    let opts = Options {
+        objectives: vec!["j3".into()],
+        max_length: 80.0,
+        ..Options::default()
+    };
+    for seed in 0..6 {
+        let sc = obstructed(seed, &opts).expect("an obstructed scenario");
+        let dilated = sc.problem().unwrap();
+        let exact = Problem {
+            obstacle_model: ObstacleModel::Exact,
+            ..dilated.clone()
+        };
+        let od = pipeline::run(&dilated, &Settings::default());
+        let oe = pipeline::run(&exact, &Settings::default());
+        assert!(
+            oe.checked.is_verified_optimum(),
+            "seed {seed}: {}",
+            oe.checked.status
+        );
+        let clearance = oe.checked.check.min_clearance_obstacle;
+        println!(
+            "seed {seed}: clearance {:.4} -> {clearance:.4} m, objective {:.6} -> {:.6}",
+            od.checked.check.min_clearance_obstacle,
+            od.checked.solution.cost,
+            oe.checked.solution.cost
+        );
+        assert!(
+            clearance >= exact.margin - 0.01,
+            "seed {seed}: clearance {clearance} m at a margin of {} m",
+            exact.margin
+        );
+    }
+}

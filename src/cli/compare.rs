@@ -200,7 +200,12 @@ pub fn run(args: &CompareArgs) -> Result<i32> {
         let mut sc = scenario.clone();
         sc.planner.objective = r.objective.alias().to_string();
         sc.planner.k = r.problem.k;
-        let made = super::plan::provenance(&sargs, &sc, tractrix::qp::QpChoice::default())?;
+        let made = super::plan::provenance(
+            &sargs,
+            &sc,
+            tractrix::qp::QpChoice::default(),
+            tractrix::ocp::ObstacleModel::default(),
+        )?;
         write_plan_outputs(
             &dir.join(r.objective.alias()),
             &name,

@@ -129,8 +129,13 @@ pub fn run(args: &DriveArgs) -> Result<i32> {
         }
     }
     if let Some(outcome) = &outcome {
-        let report = DriveReport::new(&name, &driven, outcome, &settings)
-            .with_provenance(provenance(&args.scenario, &scenario, QpChoice::default())?);
+        let report =
+            DriveReport::new(&name, &driven, outcome, &settings).with_provenance(provenance(
+                &args.scenario,
+                &scenario,
+                QpChoice::default(),
+                driven.truth_problem.obstacle_model,
+            )?);
         write(&dir.join("report.json"), &report.to_json())?;
         let [what, _] = tractrix::figures::plan_subtitles(&driven.truth_problem, outcome);
         let what = what.split(": status").next().unwrap_or(&what).to_string();

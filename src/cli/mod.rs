@@ -158,6 +158,12 @@ pub struct PlanArgs {
     /// (stage-wise interior point).
     #[arg(long, default_value = tractrix::qp::QpChoice::default().name(), value_parser = ["clarabel", "riccati"])]
     pub qp: String,
+    /// How the planner keeps its margin from obstacles: `dilated` (lateral bounds widened by
+    /// the body-point spacing; conservative) or `exact` (exact clearance rows between the
+    /// body rectangles and the obstacle polygons; opt-in, docs/PERFORMANCE.md "Exact obstacle
+    /// rows").
+    #[arg(long = "obstacle-model", default_value = "dilated", value_parser = ["dilated", "exact"])]
+    pub obstacle_model: String,
     /// Draw the road width as a dimension line in plan.svg at these arc lengths, m
     /// (comma-separated, e.g. `--dimensions 20,60`).
     #[arg(long, value_delimiter = ',')]
@@ -323,6 +329,7 @@ pub fn main() -> i32 {
         quiet: false,
         allow_violation: false,
         qp: tractrix::qp::QpChoice::default().name().to_string(),
+        obstacle_model: tractrix::ocp::ObstacleModel::default().name().to_string(),
         dimensions: Vec::new(),
     }));
     let result = match command {

@@ -6,6 +6,7 @@ use std::io::Write as _;
 use std::path::Path;
 use tractrix::error::short;
 use tractrix::figures::{plan_figure_with, profiles_figure, PlanFigureOptions};
+use tractrix::ocp::ObstacleModel;
 use tractrix::output::{path_csv, Provenance, Report, RoadSource, RunSettings};
 use tractrix::pipeline;
 use tractrix::qp::QpChoice;
@@ -36,7 +37,12 @@ fn dimension_stations(s: &[f64], length: f64) -> Result<Vec<f64>> {
 }
 
 /// What produced a plan, for `report.json`.
-pub fn provenance(args: &ScenarioArgs, sc: &Scenario, qp: QpChoice) -> Result<Provenance> {
+pub fn provenance(
+    args: &ScenarioArgs,
+    sc: &Scenario,
+    qp: QpChoice,
+    obstacle_model: ObstacleModel,
+) -> Result<Provenance> {
     let absolute = |p: &Path| {
         std::fs::canonicalize(p)
             .unwrap_or_else(|_| p.to_path_buf())
@@ -72,6 +78,7 @@ pub fn provenance(args: &ScenarioArgs, sc: &Scenario, qp: QpChoice) -> Result<Pr
             planner: sc.planner.clone(),
             qp_backend: qp.name().to_string(),
             sqp: "default".into(),
+            obstacle_model: obstacle_model.name().into(),
         },
     })
 }
@@ -142,7 +149,10 @@ fn too_tight(problem: &tractrix::ocp::Problem, d: &pipeline::Diagnosis) -> Strin
 }
 
 pub fn run(args: &PlanArgs) -> Result<i32> {
-    let (name, scenario, problem) = args.scenario.problem()?;
+    let (name, scenario, mut problem) = args.scenario.problem()?;
+    if args.obstacle_model == ObstacleModel::Exact.name() {
+        problem.obstacle_model = ObstacleModel::Exact;
+    }
     for w in scenario.warnings() {
         eprintln!("warning: {w}");
     }
@@ -165,6 +175,7 @@ pub fn run(args: &PlanArgs) -> Result<i32> {
         &args.scenario,
         &scenario,
         qp,
+        problem.obstacle_model,
     )?);
     let dir = &args.out;
     write_scenarios(dir, &name, &scenario)?;

@@ -55,6 +55,7 @@ pub fn run(args: &WidenArgs) -> Result<i32> {
         &args.scenario,
         &scenario,
         QpChoice::default(),
+        w.problem.obstacle_model,
     )?);
     let mut json = serde_json::to_value(&report).context("cannot serialise the report")?;
     if let Some(obj) = json.as_object_mut() {

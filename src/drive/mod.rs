@@ -317,10 +317,10 @@ fn obstacle_extents(problem: &Problem) -> Vec<(f64, f64)> {
             Corridor::build(
                 &problem.road,
                 std::slice::from_ref(ob),
-                lo,
-                hi,
+                (lo, hi),
                 problem.margin,
                 problem.point_spacing(),
+                problem.obstacle_model,
             )
             .obstacles
             .first()

@@ -3,7 +3,7 @@
 //! value is checked once, the same way, with an error that names its scenario field.
 
 use super::reach::{self, Rect, MAX_OBSTACLE_DISTANCE};
-use super::{point_spacing, Objective, Obstacle, Problem, DEFAULT_MARGIN};
+use super::{point_spacing, Objective, Obstacle, ObstacleModel, Problem, DEFAULT_MARGIN};
 use crate::body::outline_points;
 use crate::error::{short, Error, Result};
 use crate::model::{self, MAX_NZ};
@@ -41,6 +41,7 @@ pub struct ProblemBuilder {
     initial: Vec<f64>,
     kappa0: f64,
     margin: f64,
+    obstacle_model: ObstacleModel,
     require_fit: bool,
 }
 
@@ -61,6 +62,7 @@ impl Problem {
             initial: Vec::new(),
             kappa0: 0.0,
             margin: DEFAULT_MARGIN,
+            obstacle_model: ObstacleModel::default(),
             require_fit: true,
         }
     }
@@ -116,6 +118,12 @@ impl ProblemBuilder {
         self
     }
 
+    /// How the margin from obstacles is kept (default [`ObstacleModel::Dilated`]).
+    pub fn obstacle_model(mut self, model: ObstacleModel) -> Self {
+        self.obstacle_model = model;
+        self
+    }
+
     /// An obstacle, named `obstacles[j]` in errors (`j` its index).
     pub fn obstacle(mut self, obstacle: Obstacle) -> Self {
         let name = format!("obstacles[{}]", self.obstacles.len());
@@ -166,6 +174,7 @@ impl ProblemBuilder {
             z0,
             kappa0: self.kappa0,
             margin: self.margin,
+            obstacle_model: self.obstacle_model,
         })
     }
 

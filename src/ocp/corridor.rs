@@ -4,10 +4,12 @@
 //!
 //! Obstacles are mapped into the road-aligned `(s, e)` plane by local projection of their
 //! densified outline. Each obstacle then raises the lower bound (passed on its left) or lowers
-//! the upper bound (passed on its right) over its `s` extent, dilated by the spacing of the
-//! body points so that a body side cannot slip past an obstacle corner between two of its
-//! points. Each polygon is first cut to the box around the corridor's stretch of road
-//! ([`super::reach`]), so that an obstacle's size costs nothing beyond that box.
+//! the upper bound (passed on its right) over its `s` extent; how much room it takes depends
+//! on the [`ObstacleModel`]: with the margin and widened in `s` by the spacing of the body
+//! points (`Dilated`), or up to the obstacle itself (`Exact`, where the exact rows of
+//! [`super::clearance`] keep the margin, and the corridor keeps each obstacle's polygon and
+//! vertices for them). Each polygon is first cut to the box around the corridor's stretch of
+//! road ([`super::reach`]), so that an obstacle's size costs nothing beyond that box.
 
 use super::reach::{self, Rect, CORRIDOR_CLEARANCE};
 use super::{Obstacle, Problem};
@@ -52,6 +54,55 @@ pub struct ObstacleInfo {
     pub gap: f64,
 }
 
+/// How the planner keeps its margin from obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ObstacleModel {
+    /// Lateral bounds at each body point's foot, the margin added laterally, widened in `s`
+    /// by the spacing of the body points (so that a body side cannot slip past an obstacle
+    /// corner between two of its points) and ramped in at a slope of 2. Conservative: where
+    /// a body side passes an obstacle corner at an angle it keeps up to `spacing tan(angle)`
+    /// more than the margin, and against a slanted obstacle side only `margin cos(slant)`.
+    #[default]
+    Dilated,
+    /// The exact clearance rows of [`super::clearance`] keep the margin in the plane; the
+    /// corridor's obstacle bounds, with no margin and no widening, only fix the passing side
+    /// and lead an iterate out of an obstacle. Opt-in: see docs/PERFORMANCE.md ("Exact
+    /// obstacle rows") for what it gains and where its SQP still converges slowly.
+    Exact,
+}
+
+impl ObstacleModel {
+    /// `dilated` or `exact`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ObstacleModel::Dilated => "dilated",
+            ObstacleModel::Exact => "exact",
+        }
+    }
+}
+
+/// An obstacle as the exact clearance rows see it: its polygon (cut to the corridor's
+/// reach), bounding box, and the side it is passed on.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ObstacleShape {
+    /// Its outline, m (global frame).
+    pub(crate) polygon: Vec<[f64; 2]>,
+    /// The box around the outline.
+    pub(crate) bbox: Rect,
+}
+
+/// A vertex of an obstacle's outline with the side the obstacle is passed on: the body side
+/// facing it must keep the margin from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ObstacleVertex {
+    /// Position, m (global frame).
+    pub(crate) xy: [f64; 2],
+    /// Arc length of its foot point on the reference line.
+    pub(crate) s: f64,
+    /// The side the vehicle passes its obstacle on.
+    pub(crate) side: Side,
+}
+
 /// Bounds on a fine arc-length grid.
 #[derive(Debug, Clone)]
 pub struct Corridor {
@@ -65,6 +116,11 @@ pub struct Corridor {
     /// Per-obstacle summary, for the obstacles with a part within the corridor's reach (the
     /// others set no bound).
     pub obstacles: Vec<ObstacleInfo>,
+    /// Those obstacles' outlines, for the exact clearance rows ([`ObstacleModel::Exact`]
+    /// only: empty otherwise).
+    pub(crate) shapes: Vec<ObstacleShape>,
+    /// Their vertices, in order of `s` (also [`ObstacleModel::Exact`] only).
+    pub(crate) vertices: Vec<ObstacleVertex>,
     margin: f64,
     /// Range-query tables of the bounds: the smallest upper and the largest lower bound.
     upper_table: RangeTable,
@@ -74,9 +130,14 @@ pub struct Corridor {
 /// Grid step of the corridor, m.
 const GRID: f64 = 0.05;
 
-/// Steepest slope `de/ds` of a corridor bound: obstacles ramp in over at least
-/// (depth / MAX_SLOPE) metres.
+/// Steepest slope `de/ds` of a corridor bound: widths and (dilated) obstacles ramp in over at
+/// least (depth / MAX_SLOPE) metres.
 const MAX_SLOPE: f64 = 2.0;
+
+/// Steepest slope `de/ds` of an obstacle's bound in the exact model: it still ramps in, so
+/// that a point's constraint is continuous in its position, but steeply, because the ramp is
+/// room the obstacle does not take.
+const EXACT_OBSTACLE_SLOPE: f64 = 20.0;
 
 /// Corridor bounds at one arc length.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -100,21 +161,21 @@ impl Corridor {
         Self::build(
             &problem.road,
             &problem.obstacles,
-            s_lo,
-            s_hi,
+            (s_lo, s_hi),
             problem.margin,
             problem.point_spacing(),
+            problem.obstacle_model,
         )
     }
 
-    /// Builds a corridor over `[s_lo, s_hi]`.
+    /// Builds a corridor over `[s_lo, s_hi]`; `dilation` is the spacing of the body points.
     pub fn build(
         road: &Road,
         obstacles: &[Obstacle],
-        s_lo: f64,
-        s_hi: f64,
+        (s_lo, s_hi): (f64, f64),
         margin: f64,
         dilation: f64,
+        model: ObstacleModel,
     ) -> Corridor {
         let n = ((s_hi - s_lo) / GRID).ceil() as usize + 1;
         let mut upper = Vec::with_capacity(n);
@@ -138,17 +199,20 @@ impl Corridor {
         let (wl, wr) = road.widths.max();
         let reach = Rect::around_line(road, s_lo, s_hi, wl.max(wr) + CORRIDOR_CLEARANCE);
         let mut infos = Vec::with_capacity(obstacles.len());
+        let mut shapes = Vec::new();
+        let mut vertices = Vec::new();
+        // The obstacles' own bounds, apart from the road's until both are slope-limited.
+        let mut ob_upper = vec![f64::INFINITY; n];
+        let mut ob_lower = vec![f64::NEG_INFINITY; n];
+        let mut ob_upper_src = vec![None; n];
+        let mut ob_lower_src = vec![None; n];
         for (idx, ob) in obstacles.iter().enumerate() {
-            let cols = obstacle_columns(road, &reach::clip(&ob.polygon, &reach), s_lo, n);
-            let Some((j_min, j_max)) = cols.iter().enumerate().fold(None, |acc, (j, c)| {
-                c.map(|_| match acc {
-                    None => (j, j),
-                    Some((a, _)) => (a, j),
-                })
-                .or(acc)
-            }) else {
+            let polygon = reach::clip(&ob.polygon, &reach);
+            let cols = obstacle_columns(road, &polygon, s_lo, n);
+            let Some(j_min) = cols.iter().position(Option::is_some) else {
                 continue;
             };
+            let j_max = cols.iter().rposition(Option::is_some).unwrap_or(j_min);
             let mut gap_left = f64::INFINITY;
             let mut gap_right = f64::INFINITY;
             let (mut e_lo, mut e_hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -165,35 +229,41 @@ impl Corridor {
             } else {
                 Side::Right
             });
-            // Dilated application: bound at j is the extreme over the window [j - w, j + w].
-            let a0 = j_min.saturating_sub(w);
-            let a1 = (j_max + w).min(n - 1);
-            for j in a0..=a1 {
-                let lo = j.saturating_sub(w).max(j_min);
-                let hi = (j + w).min(j_max);
-                if lo > hi {
-                    continue;
-                }
+            // Dilated: the bound at j is the extreme over the window [j - w, j + w].
+            let w = match model {
+                ObstacleModel::Dilated => w,
+                ObstacleModel::Exact => 0,
+            };
+            for j in j_min.saturating_sub(w)..=(j_max + w).min(n - 1) {
+                let window = &cols[j.saturating_sub(w).max(j_min)..=(j + w).min(j_max)];
+                let (a, b) = window
+                    .iter()
+                    .flatten()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+                        (a.min(c.0), b.max(c.1))
+                    });
                 match side {
-                    Side::Left => {
-                        let m = (lo..=hi)
-                            .filter_map(|k| cols[k].map(|c| c.1))
-                            .fold(f64::NEG_INFINITY, f64::max);
-                        if m > lower[j] {
-                            lower[j] = m;
-                            lower_src[j] = Some(idx);
-                        }
+                    Side::Left if b > ob_lower[j] => {
+                        ob_lower[j] = b;
+                        ob_lower_src[j] = Some(idx);
                     }
-                    Side::Right => {
-                        let m = (lo..=hi)
-                            .filter_map(|k| cols[k].map(|c| c.0))
-                            .fold(f64::INFINITY, f64::min);
-                        if m < upper[j] {
-                            upper[j] = m;
-                            upper_src[j] = Some(idx);
-                        }
+                    Side::Right if a < ob_upper[j] => {
+                        ob_upper[j] = a;
+                        ob_upper_src[j] = Some(idx);
                     }
+                    _ => {}
                 }
+            }
+            if model == ObstacleModel::Exact {
+                vertices.extend(vertex_feet(road, &polygon).map(|(xy, s)| ObstacleVertex {
+                    xy,
+                    s,
+                    side,
+                }));
+                shapes.push(ObstacleShape {
+                    bbox: Rect::around_points(&polygon),
+                    polygon,
+                });
             }
             infos.push(ObstacleInfo {
                 index: idx,
@@ -208,24 +278,32 @@ impl Corridor {
                 },
             });
         }
-        // Limit the slope of the bounds in s: an obstacle's bound then ramps in and out
-        // instead of stepping, so a point's constraint is continuous in its position (the
-        // ramp only ever tightens the corridor).
-        let dv = MAX_SLOPE * GRID;
-        for j in 1..n {
-            upper[j] = upper[j].min(upper[j - 1] + dv);
-            lower[j] = lower[j].max(lower[j - 1] - dv);
+        // Limit the slope of the bounds in s: a bound then ramps in and out instead of
+        // stepping, so a point's constraint is continuous in its position (the ramp only ever
+        // tightens the corridor).
+        let (slope, ob_margin) = match model {
+            ObstacleModel::Dilated => (MAX_SLOPE, margin),
+            ObstacleModel::Exact => (EXACT_OBSTACLE_SLOPE, 0.0),
+        };
+        slope_limit(&mut upper, &mut upper_src, MAX_SLOPE * GRID, true);
+        slope_limit(&mut lower, &mut lower_src, MAX_SLOPE * GRID, false);
+        slope_limit(&mut ob_upper, &mut ob_upper_src, slope * GRID, true);
+        slope_limit(&mut ob_lower, &mut ob_lower_src, slope * GRID, false);
+        for j in 0..n {
+            if ob_upper[j] - ob_margin < upper[j] - margin {
+                upper[j] = ob_upper[j] - ob_margin;
+                upper_src[j] = ob_upper_src[j];
+            } else {
+                upper[j] -= margin;
+            }
+            if ob_lower[j] + ob_margin > lower[j] + margin {
+                lower[j] = ob_lower[j] + ob_margin;
+                lower_src[j] = ob_lower_src[j];
+            } else {
+                lower[j] += margin;
+            }
         }
-        for j in (0..n - 1).rev() {
-            upper[j] = upper[j].min(upper[j + 1] + dv);
-            lower[j] = lower[j].max(lower[j + 1] - dv);
-        }
-        for u in upper.iter_mut() {
-            *u -= margin;
-        }
-        for l in lower.iter_mut() {
-            *l += margin;
-        }
+        vertices.sort_by(|a, b| a.s.total_cmp(&b.s));
         Corridor {
             upper_table: RangeTable::new(&upper, f64::min),
             lower_table: RangeTable::new(&lower, f64::max),
@@ -236,6 +314,8 @@ impl Corridor {
             upper_src,
             lower_src,
             obstacles: infos,
+            shapes,
+            vertices,
             margin,
         }
     }
@@ -295,6 +375,45 @@ pub(crate) fn reach_along(v: &Vehicle) -> (f64, f64) {
         v.overall_length() + 10.0,
         v.wheelbase + v.front_overhang + 10.0,
     )
+}
+
+/// Limits the slopes of a bound to `dv` per grid step, both ways (`up`: an upper bound, which
+/// may only come down); `src` follows the value to where it ramps.
+fn slope_limit(v: &mut [f64], src: &mut [Option<usize>], dv: f64, up: bool) {
+    let n = v.len();
+    let mut relax = |j: usize, k: usize| {
+        let ramped = if up { v[k] + dv } else { v[k] - dv };
+        if (up && ramped < v[j]) || (!up && ramped > v[j]) {
+            v[j] = ramped;
+            src[j] = src[k];
+        }
+    };
+    for j in 1..n {
+        relax(j, j - 1);
+    }
+    for j in (0..n.saturating_sub(1)).rev() {
+        relax(j, j + 1);
+    }
+}
+
+/// The vertices of `polygon` with the arc lengths of their foot points, each projected from
+/// the last one's foot (as the outline is), so that on a road that passes the same place
+/// twice they are found on the pass the obstacle's outline is mapped to.
+fn vertex_feet<'p>(
+    road: &'p Road,
+    polygon: &'p [[f64; 2]],
+) -> impl Iterator<Item = ([f64; 2], f64)> + 'p {
+    let mut prev = polygon
+        .first()
+        .and_then(|&p| road.line.project_global(p))
+        .map(|pr| (polygon[0], pr.s));
+    polygon.iter().filter_map(move |&xy| {
+        let (q, hint) = prev?;
+        let travel = (xy[0] - q[0]).hypot(xy[1] - q[1]) + 1.0;
+        let pr = road.line.project_local(xy, hint, travel)?;
+        prev = Some((xy, pr.s));
+        Some((xy, pr.s))
+    })
 }
 
 /// For each grid column `s_lo + j GRID`, the interval of lateral offsets that the obstacle
@@ -476,7 +595,14 @@ mod tests {
             polygon: vec![[30.0, 1.0], [34.0, 1.0], [34.0, 3.0], [30.0, 3.0]],
             pass: None,
         };
-        let c = Corridor::build(&road, &[ob], -10.0, 90.0, 0.05, 0.5);
+        let c = Corridor::build(
+            &road,
+            &[ob],
+            (-10.0, 90.0),
+            0.05,
+            0.5,
+            ObstacleModel::Dilated,
+        );
         for (a, b) in [
             (0.0, 1.0),
             (19.0, 22.0),

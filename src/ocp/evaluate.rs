@@ -2,6 +2,8 @@
 //! offsets of the trailer axle and of every body point at their own foot points (with
 //! gradients), the objective, and the violation of the corridor.
 
+use super::clearance::{self, ClearanceRecord};
+use super::corridor::reach_along;
 use super::{Corridor, Objective, Problem};
 use crate::body::{BodyPoint, Gradient, VehicleFrame, PROJECTION_TRAVEL};
 use crate::model::{Model, State, StepJacobian, MAX_NZ};
@@ -56,13 +58,16 @@ pub struct Evaluation {
     pub middle_grad: Vec<Gradient>,
     /// Body points, `points[(i - 1) * P + p]` for sample `i = 1..=N` and point `p`.
     pub points: Vec<PointRecord>,
+    /// The exact clearance constraints between bodies and obstacles (see
+    /// [`super::clearance`]), in order of stage and key.
+    pub clearances: Vec<ClearanceRecord>,
     /// Step Jacobians `d z_{i+1} / d (z_i, kappa_i)`, `i = 0..N-1` (filled when linearising).
     pub jacobians: Vec<StepJacobian>,
     /// `J_e` (for epigraph objectives: the maximum itself).
     pub j_e: f64,
     /// `J_kappa`.
     pub j_kappa: f64,
-    /// Sum of corridor violations over all points and samples, m.
+    /// Sum of the corridor and clearance violations over all points and samples, m.
     pub violation_sum: f64,
     /// Largest single violation, m.
     pub violation_max: f64,
@@ -101,6 +106,10 @@ pub struct Evaluator<'a> {
     sides: Vec<SideRange>,
     /// Units whose axle offsets enter j4 besides the first and the last.
     middle_axles: Vec<Body>,
+    /// How far behind and ahead of a sample an obstacle vertex can meet a body, m.
+    vertex_reach: (f64, f64),
+    /// [`clearance::sweep_factor`] of the problem.
+    sweep_factor: f64,
 }
 
 /// A long side of a body: consecutive body points from its rear corner to its front corner.
@@ -153,6 +162,8 @@ impl<'a> Evaluator<'a> {
             group_of,
             skip_distance: None,
             kappa_max: problem.road.line.max_abs_kappa(),
+            vertex_reach: reach_along(&problem.vehicle),
+            sweep_factor: clearance::sweep_factor(&problem.vehicle, problem.margin),
         }
     }
 
@@ -230,6 +241,33 @@ impl<'a> Evaluator<'a> {
         far.then_some([pr.s, pr.e, lo, up])
     }
 
+    /// Appends the exact clearance records of the sample with frame `fr` and state `z` (QP
+    /// stage `stage`) to `ev` and adds their violations.
+    fn clearance_records(&self, fr: &VehicleFrame, z: &State, stage: usize, ev: &mut Evaluation) {
+        let pb = self.problem;
+        // Unit 1's rear axle drives ds (1 - kappa e_y) / cos(e_psi) per sample.
+        let (kappa, (sin, cos)) = (pb.road.line.frame(fr.s).kappa, z[1].sin_cos());
+        let sweep = self.sweep_factor * pb.ds * (1.0 - kappa * z[0]) / cos;
+        let mut d_sweep = [0.0; MAX_NZ];
+        d_sweep[0] = -self.sweep_factor * pb.ds * kappa / cos;
+        d_sweep[1] = sweep * sin / cos;
+        let first = ev.clearances.len();
+        clearance::records(
+            &pb.vehicle,
+            &self.corridor,
+            self.vertex_reach,
+            self.corridor.margin(),
+            (sweep, &d_sweep),
+            fr,
+            stage,
+            &mut ev.clearances,
+        );
+        for r in &ev.clearances[first..] {
+            ev.violation_sum += r.violation();
+            ev.violation_max = ev.violation_max.max(r.violation());
+        }
+    }
+
     /// Units whose axle offsets enter j4 besides unit 1 and the last unit.
     pub fn middle_axles(&self) -> usize {
         self.middle_axles.len()
@@ -284,6 +322,7 @@ impl<'a> Evaluator<'a> {
         ev.middle_e.clear();
         ev.middle_grad.clear();
         ev.points.clear();
+        ev.clearances.clear();
         ev.violation_sum = 0.0;
         ev.violation_max = 0.0;
         let np = self.points.len();
@@ -303,6 +342,10 @@ impl<'a> Evaluator<'a> {
             }
             if i == 0 {
                 continue;
+            }
+            if !self.corridor.shapes.is_empty() {
+                let z = ev.states[i];
+                self.clearance_records(&fr, &z, i - 1, ev);
             }
             far.clear();
             if let Some(skip) = self.skip_distance {

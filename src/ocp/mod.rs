@@ -3,6 +3,7 @@
 //! the road edges and obstacles leave for the bodies.
 
 mod builder;
+mod clearance;
 mod corridor;
 mod evaluate;
 mod reach;
@@ -11,7 +12,9 @@ pub(crate) use builder::on_road;
 pub use builder::{
     ProblemBuilder, MAX_BODY_POINT_SAMPLES, MAX_HEADING_ERROR, MAX_JOINT_ANGLE, MAX_SAMPLES,
 };
-pub use corridor::{Bounds, Corridor, ObstacleInfo, Side};
+pub(crate) use clearance::find as find_clearance;
+pub use clearance::{ClearanceRecord, CORNER_KEYS};
+pub use corridor::{Bounds, Corridor, ObstacleInfo, ObstacleModel, Side};
 pub use evaluate::{Evaluation, Evaluator, PointRecord, SideRange};
 pub use reach::MAX_OBSTACLE_DISTANCE;
 
@@ -126,6 +129,8 @@ pub struct Problem {
     pub kappa0: f64,
     /// Safety margin, m.
     pub margin: f64,
+    /// How the margin from obstacles is kept.
+    pub obstacle_model: ObstacleModel,
 }
 
 impl Problem {

@@ -74,6 +74,24 @@ impl Rect {
         Rect::around_line(road, -behind, road.length() + ahead, pad)
     }
 
+    /// The box around `points` (empty, with infinite bounds, for no points).
+    pub(crate) fn around_points(points: &[[f64; 2]]) -> Rect {
+        points.iter().fold(
+            Rect {
+                x0: f64::INFINITY,
+                y0: f64::INFINITY,
+                x1: f64::NEG_INFINITY,
+                y1: f64::NEG_INFINITY,
+            },
+            |r, p| Rect {
+                x0: r.x0.min(p[0]),
+                y0: r.y0.min(p[1]),
+                x1: r.x1.max(p[0]),
+                y1: r.y1.max(p[1]),
+            },
+        )
+    }
+
     fn contains(&self, p: [f64; 2]) -> bool {
         p[0] >= self.x0 && p[0] <= self.x1 && p[1] >= self.y0 && p[1] <= self.y1
     }

@@ -6,7 +6,9 @@
 
 use crate::body::Gradient;
 use crate::model::MAX_NZ;
-use crate::ocp::{Evaluation, Evaluator, Objective, PointRecord, Problem};
+use crate::ocp::{
+    find_clearance, ClearanceRecord, Evaluation, Evaluator, Objective, PointRecord, Problem,
+};
 use crate::qp::{QpBackend, QpStatus, StageQp, StageSolution};
 use crate::sqp::{clamp_step, Settings};
 use std::time::Instant;
@@ -21,12 +23,23 @@ struct CorridorRow {
     upper: bool,
 }
 
+/// One elastic clearance row of the last QP: the record it constrains (an index into
+/// `Evaluation::vertices`), with that record's stage and key to find it in other iterates.
+#[derive(Debug, Clone, Copy)]
+struct ClearanceRow {
+    row: usize,
+    record: usize,
+    stage: usize,
+    key: u32,
+}
+
 /// Buffers reused across SQP iterations.
 #[derive(Default)]
 pub(crate) struct QpWorkspace {
     qp: StageQp,
     sol: StageSolution,
     corridor: Vec<CorridorRow>,
+    clearance_rows: Vec<ClearanceRow>,
     /// Per point record: bit 0 set when its upper corridor row was in the last QP, bit 1 for
     /// the lower one.
     included: Vec<u8>,
@@ -43,6 +56,9 @@ pub(crate) struct QpWorkspace {
 
 /// Row keys below this belong to epigraph rows.
 const EPIGRAPH_KEYS: u64 = 1 << 40;
+
+/// Row keys from this on belong to clearance rows (above every corridor row's).
+const CLEARANCE_KEYS: u64 = 1 << 56;
 
 /// A body point this close to its corridor bound always gets a row, m.
 const NEAR: f64 = 0.1;
@@ -68,11 +84,18 @@ impl QpWorkspace {
     /// True when `trial` violates a corridor bound whose row was not in the last QP: the
     /// step failed for want of a row, not because the trust region is too large.
     pub(crate) fn trial_hits_missing_rows(&self, trial: &Evaluation) -> bool {
-        trial
-            .points
-            .iter()
-            .zip(&self.included)
-            .any(|(t, &inc)| (t.e > t.upper && inc & 1 == 0) || (t.e < t.lower && inc & 2 == 0))
+        let points =
+            trial.points.iter().zip(&self.included).any(|(t, &inc)| {
+                (t.e > t.upper && inc & 1 == 0) || (t.e < t.lower && inc & 2 == 0)
+            });
+        points
+            || trial.clearances.iter().any(|t| {
+                t.value > 0.0
+                    && self
+                        .clearance_rows
+                        .binary_search_by(|r| (r.stage, r.key).cmp(&(t.stage, t.key)))
+                        .is_err()
+            })
     }
 
     /// Point records (indices into `Evaluation::points`) that have a corridor row in the last
@@ -81,11 +104,12 @@ impl QpWorkspace {
         self.corridor.iter().map(|c| c.record)
     }
 
-    /// Largest multiplier of the elastic corridor rows in the last solution.
+    /// Largest multiplier of the elastic corridor and clearance rows in the last
+    /// solution.
     pub(crate) fn max_corridor_dual(&self) -> f64 {
-        self.corridor
-            .iter()
-            .map(|c| self.sol.row_dual[c.row])
+        let rows = self.corridor.iter().map(|c| c.row);
+        rows.chain(self.clearance_rows.iter().map(|v| v.row))
+            .map(|row| self.sol.row_dual[row])
             .fold(0.0, f64::max)
     }
 
@@ -283,8 +307,10 @@ impl QpWorkspace {
         let level = ev.j_e - settings.epigraph_window;
         let act = settings.activation_distance;
         self.corridor.clear();
+        self.clearance_rows.clear();
         self.included.clear();
         self.included.resize(n * np, 0);
+        let mut next_clearance = 0;
         for st in 0..n {
             let i = st + 1;
             match objective {
@@ -335,6 +361,15 @@ impl QpWorkspace {
                 if want & 2 != 0 {
                     self.push_corridor(&ev.points[idx], idx, st, false);
                 }
+            }
+            while let Some(rec) = ev.clearances.get(next_clearance).filter(|r| r.stage == st) {
+                let violated_in_trial = trial.is_some_and(|tr| {
+                    find_clearance(&tr.clearances, st, rec.key).is_some_and(|t| t.value > 0.0)
+                });
+                if rec.value > -act || violated_in_trial {
+                    self.push_clearance(rec, next_clearance);
+                }
+                next_clearance += 1;
             }
             self.qp.close_stage();
         }
@@ -444,8 +479,21 @@ impl QpWorkspace {
         self.qp.push_row(&g[..self.qp.nz], 0.0, rhs, true, key);
     }
 
-    /// Second-order correction: shifts the right-hand side of every corridor row by the
-    /// difference between the trial point's exact constraint value and its linear prediction,
+    /// `value + grad . dz <= 0` for a clearance record, elastic.
+    fn push_clearance(&mut self, rec: &ClearanceRecord, record: usize) {
+        self.clearance_rows.push(ClearanceRow {
+            row: self.qp.rows.len(),
+            record,
+            stage: rec.stage,
+            key: rec.key,
+        });
+        let key = CLEARANCE_KEYS + u64::from(rec.key);
+        self.qp
+            .push_row(&rec.grad[..self.qp.nz], 0.0, -rec.value, true, key);
+    }
+
+    /// Second-order correction: shifts the right-hand side of every corridor and clearance row by
+    /// the difference between the trial point's exact constraint value and its linear prediction,
     /// then solves the same QP again. Returns the status; the model value of the first
     /// solution stays the reference for the ratio test.
     pub(crate) fn solve_soc(
@@ -466,6 +514,16 @@ impl QpWorkspace {
             let lin = c0 + self.qp.row_value(c.row, c.stage, &self.sol);
             if (c1 - lin).is_finite() {
                 self.qp.rows.h[c.row] -= c1 - lin;
+            }
+        }
+        for v in &self.clearance_rows {
+            // A record the trial does not have (out of reach there) keeps its row as it was.
+            let Some(t) = find_clearance(&trial.clearances, v.stage, v.key) else {
+                continue;
+            };
+            let lin = ev.clearances[v.record].value + self.qp.row_value(v.row, v.stage, &self.sol);
+            if (t.value - lin).is_finite() {
+                self.qp.rows.h[v.row] -= t.value - lin;
             }
         }
         let status = self.solve_assembled(backend, deadline);
