@@ -81,43 +81,16 @@ fn obstacle_plan_clears_both_obstacles_and_stays_on_the_road() {
 }
 
 /// Generated scenarios with boxes in the way of the unobstructed optimum
-/// (`random::obstructed`): every one has a verified optimal plan, and the plan passes its
-/// nearest box close by (the box binds), which is what those scenarios exist for. The
-/// clearance is measured by the independent check on the exact rectangles and polygons.
+/// (`random::obstructed`), planned with both obstacle models; clearances are the independent
+/// check's, attained over the motion on the exact rectangles and polygons.
+/// - Dilated (the default): a verified optimum that passes its nearest box close by (the box
+///   binds, which is what those scenarios exist for).
+/// - Exact: a verified optimum that comes no closer to a box than the margin by more than
+///   0.01 m. That it passes each binding box at the margin, and with an objective no worse
+///   than the dilated model's, holds on most seeds but not all yet (docs/PERFORMANCE.md,
+///   "Exact obstacle rows"): both are printed, not asserted.
 #[test]
-fn generated_obstructions_bind_and_are_passed() {
-    use tractrix::scenario::random::{obstructed, Options};
-    let opts = Options {
-        objectives: vec!["j3".into()],
-        max_length: 80.0,
-        ..Options::default()
-    };
-    for seed in 0..6 {
-        let sc = obstructed(seed, &opts).expect("an obstructed scenario");
-        let problem = sc.problem().unwrap();
-        let o = pipeline::run(&problem, &Settings::default());
-        assert!(
-            o.checked.is_verified_optimum(),
-            "seed {seed}: {}",
-            o.checked.status
-        );
-        let clearance = o.checked.check.min_clearance_obstacle;
-        println!("seed {seed}: obstacle clearance {clearance:.4} m");
-        assert!(
-            clearance >= 0.0 && clearance < problem.margin + 0.15,
-            "seed {seed}: the nearest box is {clearance} m away"
-        );
-    }
-}
-
-/// The exact obstacle model on the same generated obstructions: every plan is a verified
-/// optimum, and no body comes closer to a box than the margin by more than 0.01 m (the
-/// independent check's attained clearance, in the plane). That it passes each binding box at
-/// the margin, and with an objective no worse than the dilated model's, holds on most seeds
-/// but not all yet (docs/PERFORMANCE.md, "Exact obstacle rows"): both are printed, not
-/// asserted.
-#[test]
-fn exact_obstacle_rows_keep_the_margin_on_generated_obstructions() {
+fn generated_obstructions_under_both_obstacle_models() {
     use tractrix::ocp::{ObstacleModel, Problem};
     use tractrix::scenario::random::{obstructed, Options};
     let opts = Options {
@@ -134,21 +107,28 @@ fn exact_obstacle_rows_keep_the_margin_on_generated_obstructions() {
         };
         let od = pipeline::run(&dilated, &Settings::default());
         let oe = pipeline::run(&exact, &Settings::default());
-        assert!(
-            oe.checked.is_verified_optimum(),
-            "seed {seed}: {}",
-            oe.checked.status
-        );
-        let clearance = oe.checked.check.min_clearance_obstacle;
-        println!(
-            "seed {seed}: clearance {:.4} -> {clearance:.4} m, objective {:.6} -> {:.6}",
+        let (cd, ce) = (
             od.checked.check.min_clearance_obstacle,
-            od.checked.solution.cost,
-            oe.checked.solution.cost
+            oe.checked.check.min_clearance_obstacle,
+        );
+        println!(
+            "seed {seed}: clearance {cd:.4} -> {ce:.4} m, objective {:.6} -> {:.6}",
+            od.checked.solution.cost, oe.checked.solution.cost
+        );
+        for (model, o) in [("dilated", &od), ("exact", &oe)] {
+            assert!(
+                o.checked.is_verified_optimum(),
+                "seed {seed}, {model}: {}",
+                o.checked.status
+            );
+        }
+        assert!(
+            cd >= 0.0 && cd < dilated.margin + 0.15,
+            "seed {seed}: the nearest box is {cd} m away"
         );
         assert!(
-            clearance >= exact.margin - 0.01,
-            "seed {seed}: clearance {clearance} m at a margin of {} m",
+            ce >= exact.margin - 0.01,
+            "seed {seed}: clearance {ce} m at a margin of {} m",
             exact.margin
         );
     }
