@@ -133,3 +133,28 @@ fn generated_obstructions_under_both_obstacle_models() {
         );
     }
 }
+
+/// The exact obstacle model on the obstacle scenario (j3): a verified optimum that passes
+/// the binding obstacle at the margin (within 0.01 m, the independent check's attained
+/// clearance) with a lower objective than the dilated model's, whose corridor keeps more room
+/// than the margin where a body side passes an obstacle corner at an angle.
+#[test]
+fn exact_obstacle_rows_plan_the_obstacle_scenario_at_the_margin() {
+    use tractrix::ocp::{ObstacleModel, Problem};
+    let dilated = builtin("paper-obstacles").unwrap().problem().unwrap();
+    let exact = Problem {
+        obstacle_model: ObstacleModel::Exact,
+        ..dilated.clone()
+    };
+    let od = pipeline::run(&dilated, &Settings::default());
+    let oe = pipeline::run(&exact, &Settings::default());
+    assert!(oe.checked.is_verified_optimum(), "{}", oe.checked.status);
+    let clearance = oe.checked.check.min_clearance_obstacle;
+    let (jd, je) = (od.checked.solution.cost, oe.checked.solution.cost);
+    println!("clearance {clearance:.4} m, objective {jd:.4} -> {je:.4}");
+    assert!(
+        (clearance - exact.margin).abs() <= 0.01,
+        "clearance {clearance} m"
+    );
+    assert!(je < jd, "{je} >= {jd}");
+}

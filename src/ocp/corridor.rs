@@ -79,6 +79,21 @@ impl ObstacleModel {
             ObstacleModel::Exact => "exact",
         }
     }
+
+    /// The least factor by which the SQP raises its penalty weight when a multiplier comes
+    /// close to it. The exact rows concentrate an obstacle's force on the one sample where a
+    /// vertex touches a turning side, and their multipliers are large while the start leads
+    /// the vehicle out of the obstacles: raised by 4 each time, the weight ended 16 times the
+    /// largest multiplier at the solution on paper-obstacles, and the SQP crawled to its
+    /// iteration limit (every trial step's second-order violation of the curved rows cost as
+    /// much as it gained). By 2 it converges there (docs/PERFORMANCE.md). The dilated model
+    /// keeps the 4 its plans were tuned with.
+    pub fn penalty_growth(self) -> f64 {
+        match self {
+            ObstacleModel::Dilated => 4.0,
+            ObstacleModel::Exact => 2.0,
+        }
+    }
 }
 
 /// An obstacle as the exact clearance rows see it: its polygon (cut to the corridor's

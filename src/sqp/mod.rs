@@ -486,7 +486,9 @@ impl<'a> Sqp<'a> {
             || self.raised_at_slack.is_none_or(|s0: f64| slack < 0.9 * s0);
         if lambda > 0.5 * self.mu && raise_pays && self.mu < settings.max_penalty {
             self.raised_at_slack = Some(slack);
-            (2.0 * lambda).max(4.0 * self.mu).min(settings.max_penalty)
+            (2.0 * lambda)
+                .max(self.problem.obstacle_model.penalty_growth() * self.mu)
+                .min(settings.max_penalty)
         } else {
             self.mu
         }
