@@ -75,6 +75,8 @@ pub struct VehicleFrame {
     pub poses: [Pose; MAX_UNITS],
     /// Unit left normal of the reference line at `s` (direction of `dp1/de_y`).
     pub road_normal: [f64; 2],
+    /// Curvature of the reference line at `s`.
+    pub road_kappa: f64,
     /// `(sin, cos)` of each unit's heading: every body point of the sample needs them.
     trig: [(f64, f64); MAX_UNITS],
     /// The vehicle's links.
@@ -99,6 +101,7 @@ impl VehicleFrame {
             trig: poses.map(|p| p.theta.sin_cos()),
             poses,
             road_normal: f.normal(),
+            road_kappa: f.kappa,
             links: v.links(),
             units: v.units(),
         }

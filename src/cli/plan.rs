@@ -150,9 +150,12 @@ fn too_tight(problem: &tractrix::ocp::Problem, d: &pipeline::Diagnosis) -> Strin
 
 pub fn run(args: &PlanArgs) -> Result<i32> {
     let (name, scenario, mut problem) = args.scenario.problem()?;
-    if args.obstacle_model == ObstacleModel::Exact.name() {
-        problem.obstacle_model = ObstacleModel::Exact;
-    }
+    problem.obstacle_model = ObstacleModel::parse(&args.obstacle_model).ok_or_else(|| {
+        anyhow::anyhow!(
+            "--obstacle-model: unknown model \"{}\"",
+            args.obstacle_model
+        )
+    })?;
     for w in scenario.warnings() {
         eprintln!("warning: {w}");
     }

@@ -28,7 +28,7 @@
 //! `(a, b)` (fixed on the ground), `da = -t . dP/dz` and `db = -n . dP/dz`, where `P` is the
 //! body point at `(a, b)` and `t`, `n` the body's axis and left normal.
 
-use super::corridor::{Corridor, ObstacleShape, ObstacleVertex, Side};
+use super::corridor::{Corridor, ObstacleShape, Side};
 use crate::body::{BodyPoint, Gradient, VehicleFrame};
 use crate::model::MAX_NZ;
 use crate::vehicle::{Vehicle, MAX_UNITS};
@@ -73,28 +73,18 @@ pub(crate) fn sweep_factor(vehicle: &Vehicle, margin: f64) -> f64 {
 }
 
 /// The records of one sample with frame `fr` and stage `stage`, in key order: the vertex
-/// records, then the corner records.
-#[allow(clippy::too_many_arguments)]
+/// records, then the corner records, against the corridor's obstacles and margin.
 pub(crate) fn records(
     vehicle: &Vehicle,
     corridor: &Corridor,
     reach: (f64, f64),
-    margin: f64,
     sweep: (f64, &Gradient),
     fr: &VehicleFrame,
     stage: usize,
     out: &mut Vec<ClearanceRecord>,
 ) {
-    vertex_records(
-        vehicle,
-        &corridor.vertices,
-        reach,
-        margin,
-        sweep,
-        fr,
-        stage,
-        out,
-    );
+    let margin = corridor.margin();
+    vertex_records(vehicle, corridor, reach, sweep, fr, stage, out);
     corner_records(vehicle, &corridor.shapes, margin, fr, stage, out);
 }
 
@@ -187,21 +177,20 @@ fn signed_distance(polygon: &[[f64; 2]], q: [f64; 2]) -> Option<(f64, [f64; 2])>
     Some((sign * d, away))
 }
 
-/// The records of one sample with frame `fr` and stage `stage`: every vertex in `vertices`
-/// (ordered by `s`) whose foot lies within `(behind, ahead)` of the sample, against every
-/// body within [`RECORD_REACH`] of its extent along its axis lengthened by `sweep` at either
-/// end (`d_sweep` its gradient), appended to `out` in key order.
-#[allow(clippy::too_many_arguments)]
+/// The records of one sample with frame `fr` and stage `stage`: every vertex of the corridor's
+/// obstacles (ordered by `s`) whose foot lies within `(behind, ahead)` of the sample, against
+/// every body within [`RECORD_REACH`] of its extent along its axis lengthened by `sweep` at
+/// either end (`d_sweep` its gradient), appended to `out` in key order.
 fn vertex_records(
     vehicle: &Vehicle,
-    vertices: &[ObstacleVertex],
+    corridor: &Corridor,
     (behind, ahead): (f64, f64),
-    margin: f64,
     (sweep, d_sweep): (f64, &Gradient),
     fr: &VehicleFrame,
     stage: usize,
     out: &mut Vec<ClearanceRecord>,
 ) {
+    let (vertices, margin) = (&corridor.vertices, corridor.margin());
     let first = vertices.partition_point(|v| v.s < fr.s - behind);
     for (k, v) in vertices.iter().enumerate().skip(first) {
         if v.s > fr.s + ahead {
@@ -331,7 +320,7 @@ mod tests {
             out.clear();
             let fr = VehicleFrame::new(line, &pb.vehicle, s, z);
             let sw = (sweep, &no_sweep_change);
-            records(&pb.vehicle, &corridor, reach, pb.margin, sw, &fr, 0, out);
+            records(&pb.vehicle, &corridor, reach, sw, &fr, 0, out);
         };
         let (mut base, mut plus, mut minus) = (Vec::new(), Vec::new(), Vec::new());
         let mut checked = 0;

@@ -72,6 +72,14 @@ pub enum ObstacleModel {
 }
 
 impl ObstacleModel {
+    /// Both models, the default first.
+    pub const ALL: [ObstacleModel; 2] = [ObstacleModel::Dilated, ObstacleModel::Exact];
+
+    /// The model named `name` (see [`ObstacleModel::name`]).
+    pub fn parse(name: &str) -> Option<ObstacleModel> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
     /// `dilated` or `exact`.
     pub fn name(self) -> &'static str {
         match self {
@@ -217,59 +225,22 @@ impl Corridor {
         let mut shapes = Vec::new();
         let mut vertices = Vec::new();
         // The obstacles' own bounds, apart from the road's until both are slope-limited.
-        let mut ob_upper = vec![f64::INFINITY; n];
-        let mut ob_lower = vec![f64::NEG_INFINITY; n];
-        let mut ob_upper_src = vec![None; n];
-        let mut ob_lower_src = vec![None; n];
-        for (idx, ob) in obstacles.iter().enumerate() {
-            let polygon = reach::clip(&ob.polygon, &reach);
+        let mut ob = ObstacleBounds::new(n);
+        // Dilated: the bound at j is the extreme over the window [j - w, j + w].
+        let ob_window = match model {
+            ObstacleModel::Dilated => w,
+            ObstacleModel::Exact => 0,
+        };
+        for (idx, obstacle) in obstacles.iter().enumerate() {
+            let polygon = reach::clip(&obstacle.polygon, &reach);
             let cols = obstacle_columns(road, &polygon, s_lo, n);
-            let Some(j_min) = cols.iter().position(Option::is_some) else {
+            let Some(info) = obstacle_info(idx, obstacle.pass, &cols, (&upper, &lower), s_lo)
+            else {
                 continue;
             };
-            let j_max = cols.iter().rposition(Option::is_some).unwrap_or(j_min);
-            let mut gap_left = f64::INFINITY;
-            let mut gap_right = f64::INFINITY;
-            let (mut e_lo, mut e_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for (j, col) in cols.iter().enumerate().take(j_max + 1).skip(j_min) {
-                if let Some((a, b)) = *col {
-                    gap_left = gap_left.min(upper[j] - b);
-                    gap_right = gap_right.min(a - lower[j]);
-                    e_lo = e_lo.min(a);
-                    e_hi = e_hi.max(b);
-                }
-            }
-            let side = ob.pass.unwrap_or(if gap_left >= gap_right {
-                Side::Left
-            } else {
-                Side::Right
-            });
-            // Dilated: the bound at j is the extreme over the window [j - w, j + w].
-            let w = match model {
-                ObstacleModel::Dilated => w,
-                ObstacleModel::Exact => 0,
-            };
-            for j in j_min.saturating_sub(w)..=(j_max + w).min(n - 1) {
-                let window = &cols[j.saturating_sub(w).max(j_min)..=(j + w).min(j_max)];
-                let (a, b) = window
-                    .iter()
-                    .flatten()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
-                        (a.min(c.0), b.max(c.1))
-                    });
-                match side {
-                    Side::Left if b > ob_lower[j] => {
-                        ob_lower[j] = b;
-                        ob_lower_src[j] = Some(idx);
-                    }
-                    Side::Right if a < ob_upper[j] => {
-                        ob_upper[j] = a;
-                        ob_upper_src[j] = Some(idx);
-                    }
-                    _ => {}
-                }
-            }
+            ob.hold_off(&cols, &info, s_lo, ob_window);
             if model == ObstacleModel::Exact {
+                let side = info.side;
                 vertices.extend(vertex_feet(road, &polygon).map(|(xy, s)| ObstacleVertex {
                     xy,
                     s,
@@ -280,18 +251,7 @@ impl Corridor {
                     polygon,
                 });
             }
-            infos.push(ObstacleInfo {
-                index: idx,
-                s_min: s_lo + j_min as f64 * GRID,
-                s_max: s_lo + j_max as f64 * GRID,
-                e_min: e_lo,
-                e_max: e_hi,
-                side,
-                gap: match side {
-                    Side::Left => gap_left,
-                    Side::Right => gap_right,
-                },
-            });
+            infos.push(info);
         }
         // Limit the slope of the bounds in s: a bound then ramps in and out instead of
         // stepping, so a point's constraint is continuous in its position (the ramp only ever
@@ -302,18 +262,18 @@ impl Corridor {
         };
         slope_limit(&mut upper, &mut upper_src, MAX_SLOPE * GRID, true);
         slope_limit(&mut lower, &mut lower_src, MAX_SLOPE * GRID, false);
-        slope_limit(&mut ob_upper, &mut ob_upper_src, slope * GRID, true);
-        slope_limit(&mut ob_lower, &mut ob_lower_src, slope * GRID, false);
+        slope_limit(&mut ob.upper, &mut ob.upper_src, slope * GRID, true);
+        slope_limit(&mut ob.lower, &mut ob.lower_src, slope * GRID, false);
         for j in 0..n {
-            if ob_upper[j] - ob_margin < upper[j] - margin {
-                upper[j] = ob_upper[j] - ob_margin;
-                upper_src[j] = ob_upper_src[j];
+            if ob.upper[j] - ob_margin < upper[j] - margin {
+                upper[j] = ob.upper[j] - ob_margin;
+                upper_src[j] = ob.upper_src[j];
             } else {
                 upper[j] -= margin;
             }
-            if ob_lower[j] + ob_margin > lower[j] + margin {
-                lower[j] = ob_lower[j] + ob_margin;
-                lower_src[j] = ob_lower_src[j];
+            if ob.lower[j] + ob_margin > lower[j] + margin {
+                lower[j] = ob.lower[j] + ob_margin;
+                lower_src[j] = ob.lower_src[j];
             } else {
                 lower[j] += margin;
             }
@@ -390,6 +350,96 @@ pub(crate) fn reach_along(v: &Vehicle) -> (f64, f64) {
         v.overall_length() + 10.0,
         v.wheelbase + v.front_overhang + 10.0,
     )
+}
+
+/// The obstacles' bounds on the corridor's grid, before they meet the road's: the lowest
+/// upper and highest lower bound any obstacle sets, and which obstacle sets it.
+struct ObstacleBounds {
+    upper: Vec<f64>,
+    lower: Vec<f64>,
+    upper_src: Vec<Option<usize>>,
+    lower_src: Vec<Option<usize>>,
+}
+
+impl ObstacleBounds {
+    fn new(n: usize) -> ObstacleBounds {
+        ObstacleBounds {
+            upper: vec![f64::INFINITY; n],
+            lower: vec![f64::NEG_INFINITY; n],
+            upper_src: vec![None; n],
+            lower_src: vec![None; n],
+        }
+    }
+
+    /// Holds the corridor off the obstacle with columns `cols` on its passing side, at each
+    /// grid point by its extreme over the `w` grid points either side.
+    fn hold_off(&mut self, cols: &[Option<(f64, f64)>], info: &ObstacleInfo, s_lo: f64, w: usize) {
+        let n = cols.len();
+        let j_min = ((info.s_min - s_lo) / GRID).round() as usize;
+        let j_max = ((info.s_max - s_lo) / GRID).round() as usize;
+        for j in j_min.saturating_sub(w)..=(j_max + w).min(n - 1) {
+            let window = &cols[j.saturating_sub(w).max(j_min)..=(j + w).min(j_max)];
+            let (a, b) = window
+                .iter()
+                .flatten()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+                    (a.min(c.0), b.max(c.1))
+                });
+            match info.side {
+                Side::Left if b > self.lower[j] => {
+                    self.lower[j] = b;
+                    self.lower_src[j] = Some(info.index);
+                }
+                Side::Right if a < self.upper[j] => {
+                    self.upper[j] = a;
+                    self.upper_src[j] = Some(info.index);
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
+/// What the corridor makes of obstacle `index` with columns `cols` between the road's
+/// `(upper, lower)` widths: its extent, the side it is passed on (`pass`, or the side with
+/// the wider gap to the road edge) and that gap; `None` when it covers no column.
+fn obstacle_info(
+    index: usize,
+    pass: Option<Side>,
+    cols: &[Option<(f64, f64)>],
+    (upper, lower): (&[f64], &[f64]),
+    s_lo: f64,
+) -> Option<ObstacleInfo> {
+    let j_min = cols.iter().position(Option::is_some)?;
+    let j_max = cols.iter().rposition(Option::is_some).unwrap_or(j_min);
+    let mut gap_left = f64::INFINITY;
+    let mut gap_right = f64::INFINITY;
+    let (mut e_lo, mut e_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (j, col) in cols.iter().enumerate().take(j_max + 1).skip(j_min) {
+        if let Some((a, b)) = *col {
+            gap_left = gap_left.min(upper[j] - b);
+            gap_right = gap_right.min(a - lower[j]);
+            e_lo = e_lo.min(a);
+            e_hi = e_hi.max(b);
+        }
+    }
+    let side = pass.unwrap_or(if gap_left >= gap_right {
+        Side::Left
+    } else {
+        Side::Right
+    });
+    Some(ObstacleInfo {
+        index,
+        s_min: s_lo + j_min as f64 * GRID,
+        s_max: s_lo + j_max as f64 * GRID,
+        e_min: e_lo,
+        e_max: e_hi,
+        side,
+        gap: match side {
+            Side::Left => gap_left,
+            Side::Right => gap_right,
+        },
+    })
 }
 
 /// Limits the slopes of a bound to `dv` per grid step, both ways (`up`: an upper bound, which

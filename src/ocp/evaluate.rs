@@ -246,7 +246,7 @@ impl<'a> Evaluator<'a> {
     fn clearance_records(&self, fr: &VehicleFrame, z: &State, stage: usize, ev: &mut Evaluation) {
         let pb = self.problem;
         // Unit 1's rear axle drives ds (1 - kappa e_y) / cos(e_psi) per sample.
-        let (kappa, (sin, cos)) = (pb.road.line.frame(fr.s).kappa, z[1].sin_cos());
+        let (kappa, (sin, cos)) = (fr.road_kappa, z[1].sin_cos());
         let sweep = self.sweep_factor * pb.ds * (1.0 - kappa * z[0]) / cos;
         let mut d_sweep = [0.0; MAX_NZ];
         d_sweep[0] = -self.sweep_factor * pb.ds * kappa / cos;
@@ -256,7 +256,6 @@ impl<'a> Evaluator<'a> {
             &pb.vehicle,
             &self.corridor,
             self.vertex_reach,
-            self.corridor.margin(),
             (sweep, &d_sweep),
             fr,
             stage,
