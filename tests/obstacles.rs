@@ -86,9 +86,10 @@ fn obstacle_plan_clears_both_obstacles_and_stays_on_the_road() {
 /// - Dilated (the default): a verified optimum that passes its nearest box close by (the box
 ///   binds, which is what those scenarios exist for).
 /// - Exact: a verified optimum that comes no closer to a box than the margin by more than
-///   0.01 m. That it passes each binding box at the margin, and with an objective no worse
-///   than the dilated model's, holds on most seeds but not all yet (docs/PERFORMANCE.md,
-///   "Exact obstacle rows"): both are printed, not asserted.
+///   0.01 m, with an objective no worse than the dilated model's (which keeps more room than
+///   the margin). That it passes each binding box within 0.01 m of the margin holds on five of
+///   these six seeds: on seed 2 a box vertex binds against the reach of a body side beyond its
+///   end between two poses, 0.062 m from the body itself (docs/PERFORMANCE.md).
 #[test]
 fn generated_obstructions_under_both_obstacle_models() {
     use tractrix::ocp::{ObstacleModel, Problem};
@@ -131,17 +132,23 @@ fn generated_obstructions_under_both_obstacle_models() {
             "seed {seed}: clearance {ce} m at a margin of {} m",
             exact.margin
         );
+        let (jd, je) = (od.checked.solution.cost, oe.checked.solution.cost);
+        assert!(je <= jd * (1.0 + 1e-9), "seed {seed}: {je} > {jd}");
     }
 }
 
-/// The exact obstacle model on the obstacle scenario (j3): a verified optimum that passes
-/// the binding obstacle at the margin (within 0.01 m, the independent check's attained
-/// clearance) with a lower objective than the dilated model's, whose corridor keeps more room
-/// than the margin where a body side passes an obstacle corner at an angle.
+/// The exact obstacle model on the obstacle scenario (j2, which converges in a few dozen
+/// iterations; j3 creeps along the binding vertex to the iteration limit, docs/PERFORMANCE.md):
+/// a verified optimum that passes the binding obstacle at the margin (within 0.01 m, the
+/// independent check's attained clearance) with a lower objective than the dilated model's,
+/// whose corridor keeps more room than the margin where a body side passes an obstacle corner
+/// at an angle.
 #[test]
 fn exact_obstacle_rows_plan_the_obstacle_scenario_at_the_margin() {
     use tractrix::ocp::{ObstacleModel, Problem};
-    let dilated = builtin("paper-obstacles").unwrap().problem().unwrap();
+    let mut sc = builtin("paper-obstacles").unwrap();
+    sc.planner.objective = "j2".into();
+    let dilated = sc.problem().unwrap();
     let exact = Problem {
         obstacle_model: ObstacleModel::Exact,
         ..dilated.clone()

@@ -273,21 +273,27 @@ fn random_qp(n: usize, nz: usize, epigraph: bool, rows: usize, r: &[f64]) -> Sta
         qp.qt = 1.0;
     }
     let mut key = 0;
-    for _ in 0..n {
+    for i in 0..n {
         for _ in 0..rows {
             let g: Vec<f64> = (0..nz).map(|_| next()).collect();
+            // Some rows read the stage's input too (not in the last stage, which has none).
+            let gu = if i + 1 < n && next() > 0.0 {
+                next()
+            } else {
+                0.0
+            };
             let elastic = next() > -0.3;
             if elastic {
-                qp.push_row(&g, 0.0, next(), true, key);
+                qp.push_row(&g, gu, 0.0, next(), true, key);
             } else if epigraph {
                 // |value + g . dz| <= t, value in [-1, 1].
                 let v = next();
-                qp.push_row(&g, -1.0, -v, false, key);
+                qp.push_row(&g, 0.0, -1.0, -v, false, key);
                 let neg: Vec<f64> = g.iter().map(|x| -x).collect();
                 key += 1;
-                qp.push_row(&neg, -1.0, v, false, key);
+                qp.push_row(&neg, 0.0, -1.0, v, false, key);
             } else {
-                qp.push_row(&g, 0.0, next().abs() + 0.05, false, key);
+                qp.push_row(&g, gu, 0.0, next().abs() + 0.05, false, key);
             }
             key += 1;
         }
@@ -559,7 +565,12 @@ fn malformed_qps_fail_cleanly() {
     cases.push(("keys out of order", q));
     let mut q = good.clone();
     q.epigraph = false;
+    q.rows.ct[0] = -1.0;
     cases.push(("epigraph row without the variable", q));
+    let mut q = good.clone();
+    let last = q.rows.stage_ptr[q.n - 1];
+    q.rows.gu[last] = 1.0;
+    cases.push(("a row on the input the last stage does not have", q));
     let mut q = good.clone();
     q.rows.stage_ptr[2] = q.rows.h.len() + 5;
     cases.push(("row ranges beyond the rows", q));

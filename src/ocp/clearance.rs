@@ -9,13 +9,18 @@
 //!   long side of each body that faces it (the vehicle's right side for an obstacle passed on
 //!   its left, and the other way round), for the vertices level with that side.
 //!
-//! Between two samples a body moves about `ds` along its axis, so a vertex that is just ahead
-//! of a body's front (or just behind its rear) at one sample may be level with its side at
-//! the next, and the body's corner would cut it in between while both samples look clear. So
-//! the side line counts as reaching beyond either end by the distance the vertex can move
-//! along the body's axis in one sample ([`sweep_factor`] times the rear axle's travel): that
-//! is where the vertex will be at the next sample. Beyond that sweep the distance is the one
-//! from the end of the extended side, so that the constraint's value is continuous in the
+//! Both are held at every sample and at poses between samples no more than 0.1 m apart
+//! (the rollout from the sample with the interval's curvature; their records depend on that
+//! curvature too, the QP's rows on the stage's input). Between two poses a body moves along
+//! its axis, so a vertex that is just ahead of a body's front (or just behind its rear) at
+//! one pose may be level with its side at the next, and the body's corner would cut it in
+//! between while both poses look clear. So the side line counts as reaching beyond either
+//! end by the distance the vertex can move along the body's axis until the next pose
+//! ([`sweep_factor`] times the rear axle's travel): that is where the vertex will be at the
+//! next pose. The poses keep that reach short where the samples are far apart (on generated
+//! obstructions at `ds` 0.2-0.5, a reach of one sample cost 0.2-52 % of the objective; see
+//! docs/PERFORMANCE.md). Beyond that sweep the distance is the one from the end of the
+//! extended side, so that the constraint's value is continuous in the
 //! vertex's position and no violation appears or vanishes at once (a merit that jumps stalls
 //! the SQP). A corner that moves towards an obstacle's side between samples cannot cross it
 //! while it is outside at both (a half-plane is convex), so the corners need no such sweep.
@@ -33,19 +38,30 @@ use crate::body::{BodyPoint, Gradient, VehicleFrame};
 use crate::model::MAX_NZ;
 use crate::vehicle::{Vehicle, MAX_UNITS};
 
-/// One exact clearance constraint at one sample: an obstacle vertex against a body side, or
-/// a body corner against an obstacle.
+/// One exact clearance constraint at one pose: an obstacle vertex against a body side, or
+/// a body corner against an obstacle. The pose is a sample's or one between it and the next
+/// (see [`Evaluator`](super::Evaluator)'s subdivision of the intervals).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ClearanceRecord {
     /// The sample's stage in the QP (sample `stage + 1`).
     pub stage: usize,
-    /// What it constrains, increasing within a stage: `vertex * MAX_UNITS + body` for a
-    /// vertex, [`CORNER_KEYS`] `+ (obstacle * MAX_UNITS + body) * 4 + corner` for a corner.
-    pub key: u32,
+    /// What it constrains, increasing within a stage: [`pose_key`] of the pose plus
+    /// `vertex * MAX_UNITS + body` for a vertex, [`CORNER_KEYS`] `+ (obstacle * MAX_UNITS +
+    /// body) * 4 + corner` for a corner.
+    pub key: u64,
     /// `margin - distance`: positive when the two are closer than the margin (or overlap), m.
     pub value: f64,
     /// Gradient of `value` with respect to the state of the sample.
     pub grad: Gradient,
+    /// Derivative of `value` with respect to the curvature held from the sample to the next
+    /// (0 at the sample itself).
+    pub grad_u: f64,
+}
+
+/// The key offset of the records of the `k`-th pose of a stage (0 the sample itself, then the
+/// poses between it and the next sample in order).
+pub fn pose_key(k: usize) -> u64 {
+    (k as u64) << 32
 }
 
 impl ClearanceRecord {
@@ -72,8 +88,9 @@ pub(crate) fn sweep_factor(vehicle: &Vehicle, margin: f64) -> f64 {
     (1.0 + k * hitch) * (1.0 + k * (half + margin))
 }
 
-/// The records of one sample with frame `fr` and stage `stage`, in key order: the vertex
-/// records, then the corner records, against the corridor's obstacles and margin.
+/// The records of one pose with frame `fr` and stage `stage`, in key order: the vertex
+/// records, then the corner records, against the corridor's obstacles and margin. `sweep`
+/// is how far a vertex moves along a body until the next pose, with its gradient.
 pub(crate) fn records(
     vehicle: &Vehicle,
     corridor: &Corridor,
@@ -89,7 +106,7 @@ pub(crate) fn records(
 }
 
 /// Keys of corner records start here (above every vertex record's).
-pub const CORNER_KEYS: u32 = 1 << 30;
+pub const CORNER_KEYS: u64 = 1 << 30;
 
 /// The corner records of one sample: each corner of each body against each obstacle whose
 /// bounding box lies within [`RECORD_REACH`] of it.
@@ -118,9 +135,10 @@ fn corner_records(
                 let jac = fr.point_jacobian(&corner);
                 out.push(ClearanceRecord {
                     stage,
-                    key: CORNER_KEYS + ((j * MAX_UNITS + body.0) * 4 + c) as u32,
+                    key: CORNER_KEYS + ((j * MAX_UNITS + body.0) * 4 + c) as u64,
                     value: margin - distance,
                     grad: jac.map(|col| -(away[0] * col[0] + away[1] * col[1])),
+                    grad_u: 0.0,
                 });
             }
         }
@@ -241,9 +259,10 @@ fn vertex_records(
             let (distance, grad) = distance_to_side(beyond, lateral, &d_beyond, &d_lateral);
             out.push(ClearanceRecord {
                 stage,
-                key: (k * MAX_UNITS + body.0) as u32,
+                key: (k * MAX_UNITS + body.0) as u64,
                 value: margin - distance,
                 grad: grad.map(|g| -g),
+                grad_u: 0.0,
             });
         }
     }
@@ -285,7 +304,7 @@ fn distance_to_side(
 pub(crate) fn find(
     records: &[ClearanceRecord],
     stage: usize,
-    key: u32,
+    key: u64,
 ) -> Option<&ClearanceRecord> {
     records
         .binary_search_by(|r| (r.stage, r.key).cmp(&(stage, key)))

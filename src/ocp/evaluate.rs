@@ -110,7 +110,16 @@ pub struct Evaluator<'a> {
     vertex_reach: (f64, f64),
     /// [`clearance::sweep_factor`] of the problem.
     sweep_factor: f64,
+    /// Poses per interval with clearance records: the sample and `poses - 1` between it and
+    /// the next (see [`POSE_SPACING`]).
+    poses: usize,
 }
+
+/// Longest distance between two poses with clearance records, m. A vertex can come level
+/// with a body's side between two poses, so each side's records reach beyond its ends by the
+/// motion from one pose to the next; poses between the samples shorten that reach where the
+/// samples are far apart, and with it the room it takes from the plan.
+const POSE_SPACING: f64 = 0.1;
 
 /// A long side of a body: consecutive body points from its rear corner to its front corner.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -164,6 +173,7 @@ impl<'a> Evaluator<'a> {
             kappa_max: problem.road.line.max_abs_kappa(),
             vertex_reach: reach_along(&problem.vehicle),
             sweep_factor: clearance::sweep_factor(&problem.vehicle, problem.margin),
+            poses: poses_per_interval(problem.ds),
         }
     }
 
@@ -241,17 +251,76 @@ impl<'a> Evaluator<'a> {
         far.then_some([pr.s, pr.e, lo, up])
     }
 
-    /// Appends the exact clearance records of the sample with frame `fr` and state `z` (QP
-    /// stage `stage`) to `ev` and adds their violations.
-    fn clearance_records(&self, fr: &VehicleFrame, z: &State, stage: usize, ev: &mut Evaluation) {
-        let pb = self.problem;
-        // Unit 1's rear axle drives ds (1 - kappa e_y) / cos(e_psi) per sample.
-        let (kappa, (sin, cos)) = (fr.road_kappa, z[1].sin_cos());
-        let sweep = self.sweep_factor * pb.ds * (1.0 - kappa * z[0]) / cos;
-        let mut d_sweep = [0.0; MAX_NZ];
-        d_sweep[0] = -self.sweep_factor * pb.ds * kappa / cos;
-        d_sweep[1] = sweep * sin / cos;
+    /// Appends the exact clearance records of sample `i` (frame `fr`, QP stage `i - 1`) and,
+    /// where it has any, of the poses between it and the next sample to `ev`, and adds their
+    /// violations. Those between depend on the curvature held over the interval too; where
+    /// the sample has none, the poses after it are too far from every obstacle to matter.
+    fn clearance_records(&self, fr: &VehicleFrame, i: usize, ev: &mut Evaluation) {
         let first = ev.clearances.len();
+        let kappa = ev.kappas.get(i).copied().unwrap_or(0.0);
+        let z = ev.states[i];
+        self.stage_records(fr, &z, i, kappa, &mut ev.clearances);
+        for r in &ev.clearances[first..] {
+            ev.violation_sum += r.violation();
+            ev.violation_max = ev.violation_max.max(r.violation());
+        }
+    }
+
+    /// The clearance records of sample `i` (frame `fr`, state `z`) and of the poses after it
+    /// with `kappa` held, appended to `out` (see [`Evaluator::clearance_records`]).
+    fn stage_records(
+        &self,
+        fr: &VehicleFrame,
+        z: &State,
+        i: usize,
+        kappa: f64,
+        out: &mut Vec<ClearanceRecord>,
+    ) {
+        let pb = self.problem;
+        let first = out.len();
+        self.pose_records(fr, z, i - 1, out);
+        if i == pb.n || out.len() == first {
+            return;
+        }
+        let line = &pb.road.line;
+        let nz = self.model.nz();
+        for k in 1..self.poses {
+            let h = pb.ds * k as f64 / self.poses as f64;
+            let (zt, jac) = self.model.step_jac(line, fr.s, h, z, kappa);
+            let frt = VehicleFrame::new(line, &pb.vehicle, fr.s + h, &zt);
+            let start = out.len();
+            self.pose_records(&frt, &zt, i - 1, out);
+            for r in &mut out[start..] {
+                let g = r.grad;
+                r.key += clearance::pose_key(k);
+                r.grad = [0.0; MAX_NZ];
+                for (row, gr) in jac.iter().zip(&g).take(nz) {
+                    for c in 0..nz {
+                        r.grad[c] += gr * row[c];
+                    }
+                    r.grad_u += gr * row[nz];
+                }
+            }
+        }
+    }
+
+    /// Appends the clearance records of one pose (frame `fr`, state `z`) with stage `stage`,
+    /// gradients with respect to `z`.
+    fn pose_records(
+        &self,
+        fr: &VehicleFrame,
+        z: &State,
+        stage: usize,
+        out: &mut Vec<ClearanceRecord>,
+    ) {
+        let pb = self.problem;
+        // Unit 1's rear axle drives (1 - kappa e_y) / cos(e_psi) per metre of road.
+        let step = pb.ds / self.poses as f64;
+        let (kappa, (sin, cos)) = (fr.road_kappa, z[1].sin_cos());
+        let sweep = self.sweep_factor * step * (1.0 - kappa * z[0]) / cos;
+        let mut d_sweep = [0.0; MAX_NZ];
+        d_sweep[0] = -self.sweep_factor * step * kappa / cos;
+        d_sweep[1] = sweep * sin / cos;
         clearance::records(
             &pb.vehicle,
             &self.corridor,
@@ -259,12 +328,8 @@ impl<'a> Evaluator<'a> {
             (sweep, &d_sweep),
             fr,
             stage,
-            &mut ev.clearances,
+            out,
         );
-        for r in &ev.clearances[first..] {
-            ev.violation_sum += r.violation();
-            ev.violation_max = ev.violation_max.max(r.violation());
-        }
     }
 
     /// Units whose axle offsets enter j4 besides unit 1 and the last unit.
@@ -343,8 +408,7 @@ impl<'a> Evaluator<'a> {
                 continue;
             }
             if !self.corridor.shapes.is_empty() {
-                let z = ev.states[i];
-                self.clearance_records(&fr, &z, i - 1, ev);
+                self.clearance_records(&fr, i, ev);
             }
             far.clear();
             if let Some(skip) = self.skip_distance {
@@ -484,4 +548,101 @@ fn point_groups(problem: &Problem, points: &[BodyPoint]) -> (Vec<PointGroup>, Ve
         }
     }
     (groups, group_of)
+}
+
+/// Poses per interval of length `ds` with clearance records, at most [`POSE_SPACING`] apart.
+fn poses_per_interval(ds: f64) -> usize {
+    // A little slack so that ds = 0.1 (to round-off) keeps one pose.
+    ((ds / POSE_SPACING) - 1e-9).ceil().clamp(1.0, 16.0) as usize
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ocp::{find_clearance, ObstacleModel};
+
+    /// The records of the poses between two samples against central differences in the
+    /// sample's state and in the curvature held after it, at states that put bodies next to
+    /// and inside the obstacles of the obstacle scenario.
+    #[test]
+    fn records_between_samples_match_finite_differences() {
+        let pb = Problem {
+            obstacle_model: ObstacleModel::Exact,
+            ..crate::scenario::builtin("paper-obstacles")
+                .unwrap()
+                .problem()
+                .unwrap()
+        };
+        let evaluator = Evaluator::new(&pb);
+        assert!(
+            evaluator.poses > 1,
+            "ds {} has no poses between samples",
+            pb.ds
+        );
+        let mut ev = Evaluation {
+            states: vec![pb.z0; pb.n + 1],
+            kappas: vec![0.0; pb.n],
+            ..Evaluation::default()
+        };
+        let records = |ev: &mut Evaluation, i: usize| {
+            ev.clearances.clear();
+            let fr = VehicleFrame::new(&pb.road.line, &pb.vehicle, pb.s(i), &ev.states[i]);
+            evaluator.clearance_records(&fr, i, ev);
+            std::mem::take(&mut ev.clearances)
+        };
+        let h = 1e-6;
+        let mut checked = 0;
+        for s in [40.0, 55.0, 62.0, 80.0, 95.0, 110.0] {
+            let i = ((s - pb.s0) / pb.ds).round() as usize;
+            for (ey, epsi, beta, kappa) in [
+                (0.0, 0.0, 0.0, 0.06),
+                (2.5, 0.2, -0.3, -0.04),
+                (-3.0, -0.3, 0.4, 0.1),
+            ] {
+                ev.states[i][..3].copy_from_slice(&[ey, epsi, beta]);
+                ev.kappas[i] = kappa;
+                let base = records(&mut ev, i);
+                for c in 0..=pb.vehicle.state_dim() {
+                    let nudge = |ev: &mut Evaluation, d: f64| {
+                        if c < pb.vehicle.state_dim() {
+                            ev.states[i][c] += d;
+                        } else {
+                            ev.kappas[i] += d;
+                        }
+                    };
+                    nudge(&mut ev, h);
+                    let plus = records(&mut ev, i);
+                    nudge(&mut ev, -2.0 * h);
+                    let minus = records(&mut ev, i);
+                    nudge(&mut ev, h);
+                    for r in base.iter().filter(|r| r.key >= clearance::pose_key(1)) {
+                        let (Some(p), Some(m)) = (
+                            find_clearance(&plus, r.stage, r.key),
+                            find_clearance(&minus, r.stage, r.key),
+                        ) else {
+                            continue;
+                        };
+                        // Skip the kinks (a nearest side or region that changes within h).
+                        if (p.value - 2.0 * r.value + m.value).abs() > 1e-7 {
+                            continue;
+                        }
+                        let fd = (p.value - m.value) / (2.0 * h);
+                        let g = r
+                            .grad
+                            .get(c)
+                            .copied()
+                            .filter(|_| c < pb.vehicle.state_dim());
+                        let g = g.unwrap_or(r.grad_u);
+                        assert!(
+                            (fd - g).abs() <= 1e-5 * (1.0 + fd.abs()),
+                            "s {s} key {:#x} component {c}: {fd} vs {g}",
+                            r.key
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 100, "only {checked} comparisons");
+    }
 }

@@ -154,6 +154,9 @@ fn sparse_form(qp: &StageQp, col: &Columns) -> Sparse {
                     a.push(row, col.dz(i, c), g);
                 }
             }
+            if qp.rows.gu[j] != 0.0 {
+                a.push(row, col.u(i), qp.rows.gu[j]);
+            }
             if let (Some(t), true) = (col.t, qp.rows.ct[j] != 0.0) {
                 a.push(row, t, qp.rows.ct[j]);
             }

@@ -10,7 +10,7 @@
 //!                 + 1/2 huu_i u_i^2 + hup_i u_i u_{i-1} + 1/2 hpp_i u_{i-1}^2 + qu_i u_i
 //!           + qt t + penalty * sum_(elastic rows j) sigma_j
 //! s.t.      u_lo_i <= u_i <= u_hi_i,   r_lo_i <= u_i - u_{i-1} <= r_hi_i   (u_{-1} = 0)
-//!           g_j' dz_i + ct_j t - [sigma_j] <= h_j   for the rows j of stage i
+//!           g_j' dz_i + gu_j u_i + ct_j t - [sigma_j] <= h_j   for the rows j of stage i
 //!           sigma_j >= 0
 //! ```
 //!
@@ -25,13 +25,17 @@
 /// Why a QP cannot be solved as it stands.
 pub type Malformed = &'static str;
 
-/// Constraint rows on a stage's state step: `g' dz_i + ct t - [sigma] <= h`.
+/// Constraint rows on a stage's state and input steps: `g' dz_i + gu u_i + ct t - [sigma] <= h`.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Rows {
     /// Rows of stage `i` are `stage_ptr[i] .. stage_ptr[i + 1]`.
     pub stage_ptr: Vec<usize>,
     /// `nz` coefficients per row, on the stage's `dz`.
     pub g: Vec<f64>,
+    /// Coefficient on the stage's input `u_i` (0 for most rows, and for every row of the last
+    /// stage, which has no input): a constraint between two samples depends on the
+    /// curvature held over the interval.
+    pub gu: Vec<f64>,
     /// Coefficient of the epigraph variable (0 when the row does not involve it).
     pub ct: Vec<f64>,
     /// Right-hand side.
@@ -145,6 +149,7 @@ impl StageQp {
         self.rows.stage_ptr.clear();
         self.rows.stage_ptr.push(0);
         self.rows.g.clear();
+        self.rows.gu.clear();
         self.rows.ct.clear();
         self.rows.h.clear();
         self.rows.elastic.clear();
@@ -156,11 +161,13 @@ impl StageQp {
         self.n.saturating_sub(1)
     }
 
-    /// Appends a row with the identifier `key` (see [`Rows::key`]) to the current stage (the
-    /// first stage not yet closed with [`StageQp::close_stage`]).
+    /// Appends the row `g' dz + gu u + ct t - [sigma] <= h` with the identifier `key` (see
+    /// [`Rows::key`]) to the current stage (the first stage not yet closed with
+    /// [`StageQp::close_stage`]).
     #[inline]
-    pub fn push_row(&mut self, g: &[f64], ct: f64, h: f64, elastic: bool, key: u64) {
+    pub fn push_row(&mut self, g: &[f64], gu: f64, ct: f64, h: f64, elastic: bool, key: u64) {
         self.rows.g.extend_from_slice(g);
+        self.rows.gu.push(gu);
         self.rows.ct.push(ct);
         self.rows.h.push(h);
         self.rows.elastic.push(elastic);
@@ -213,6 +220,7 @@ impl StageQp {
             || r.stage_ptr[n] != nr
             || r.stage_ptr.windows(2).any(|w| w[0] > w[1])
             || r.g.len() != nr * nz
+            || r.gu.len() != nr
             || r.ct.len() != nr
             || r.elastic.len() != nr
             || r.key.len() != nr
@@ -225,12 +233,15 @@ impl StageQp {
                 return Err("row keys that do not increase within a stage");
             }
         }
+        if r.gu[r.stage_ptr[n - 1]..].iter().any(|&c| c != 0.0) {
+            return Err("a row of the last stage uses an input");
+        }
         if !self.epigraph && r.ct.iter().any(|&c| c != 0.0) {
             return Err("a row uses the epigraph variable of a QP without one");
         }
         let finite = [
             &self.a, &self.b, &self.hzz, &self.qz, &self.hzu, &self.huu, &self.hup, &self.hpp,
-            &self.qu, &self.u_lo, &self.u_hi, &self.r_lo, &self.r_hi, &r.g, &r.ct, &r.h,
+            &self.qu, &self.u_lo, &self.u_hi, &self.r_lo, &self.r_hi, &r.g, &r.gu, &r.ct, &r.h,
         ];
         let scalars_finite =
             self.qt.is_finite() && self.penalty.is_finite() && self.objective_scale.is_finite();
@@ -289,7 +300,9 @@ impl StageQp {
         let nz = self.nz;
         let g = &self.rows.g[j * nz..(j + 1) * nz];
         let dz = &x.dz[stage * nz..(stage + 1) * nz];
-        g.iter().zip(dz).map(|(a, b)| a * b).sum::<f64>() + self.rows.ct[j] * x.t
+        let gu = self.rows.gu[j];
+        let input = if gu != 0.0 { gu * x.u[stage] } else { 0.0 };
+        g.iter().zip(dz).map(|(a, b)| a * b).sum::<f64>() + input + self.rows.ct[j] * x.t
     }
 }
 

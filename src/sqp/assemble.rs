@@ -30,7 +30,7 @@ struct ClearanceRow {
     row: usize,
     record: usize,
     stage: usize,
-    key: u32,
+    key: u64,
 }
 
 /// Buffers reused across SQP iterations.
@@ -457,9 +457,10 @@ impl QpWorkspace {
             *v = -*v;
         }
         // Epigraph rows come first in a stage: keys below every corridor row's.
-        self.qp.push_row(&g[..nz], -1.0, -value, false, 2 * what);
         self.qp
-            .push_row(&neg[..nz], -1.0, value, false, 2 * what + 1);
+            .push_row(&g[..nz], 0.0, -1.0, -value, false, 2 * what);
+        self.qp
+            .push_row(&neg[..nz], 0.0, -1.0, value, false, 2 * what + 1);
     }
 
     fn push_corridor(&mut self, rec: &PointRecord, record: usize, stage: usize, upper: bool) {
@@ -476,10 +477,10 @@ impl QpWorkspace {
         });
         // Keys above every epigraph row's (at most 2 per body point and axle).
         let key = EPIGRAPH_KEYS + 2 * record as u64 + u64::from(!upper);
-        self.qp.push_row(&g[..self.qp.nz], 0.0, rhs, true, key);
+        self.qp.push_row(&g[..self.qp.nz], 0.0, 0.0, rhs, true, key);
     }
 
-    /// `value + grad . dz <= 0` for a clearance record, elastic.
+    /// `value + grad . dz + grad_u u <= 0` for a clearance record, elastic.
     fn push_clearance(&mut self, rec: &ClearanceRecord, record: usize) {
         self.clearance_rows.push(ClearanceRow {
             row: self.qp.rows.len(),
@@ -487,9 +488,10 @@ impl QpWorkspace {
             stage: rec.stage,
             key: rec.key,
         });
-        let key = CLEARANCE_KEYS + u64::from(rec.key);
+        let nz = self.qp.nz;
+        let key = CLEARANCE_KEYS + rec.key;
         self.qp
-            .push_row(&rec.grad[..self.qp.nz], 0.0, -rec.value, true, key);
+            .push_row(&rec.grad[..nz], rec.grad_u, 0.0, -rec.value, true, key);
     }
 
     /// Second-order correction: shifts the right-hand side of every corridor and clearance row by

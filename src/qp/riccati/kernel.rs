@@ -975,6 +975,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             for c in 0..NZ {
                 g[1 + c] += gj[c] * share;
             }
+            g[0] += rows.gu[j] * share;
             if self.epi {
                 g[Self::IT] += rows.ct[j] * share;
             }
@@ -997,7 +998,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             }
             self.bvv[i] = vv;
             let rd_u = if centrality { 0.0 } else { res.rd_u[i] };
-            g[0] = rd_u + vv[0] - vv[1] + vv[2] - vv[3];
+            g[0] += rd_u + vv[0] - vv[1] + vv[2] - vv[3];
             g[Self::IP] = -(vv[2] - vv[3]);
         }
         g
@@ -1030,14 +1031,25 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 }
                 q[Self::IT][Self::IT] += wc * rows.ct[j];
             }
+            let gu = rows.gu[j];
+            if gu != 0.0 {
+                let wu = w * gu;
+                q[0][0] += wu * gu;
+                for c in 0..NZ {
+                    q[1 + c][0] += wu * g[c];
+                }
+                if self.epi {
+                    q[Self::IT][0] += wu * rows.ct[j];
+                }
+            }
         }
         if i + 1 < self.n {
             let b = &self.bw[i];
             let rate = b[2] + b[3];
-            q[0][0] = qp.huu[i] + b[0] + b[1] + rate;
+            q[0][0] += qp.huu[i] + b[0] + b[1] + rate;
             let hzu = &bl.hzu[i];
             for c in 0..NZ {
-                q[1 + c][0] = hzu[c];
+                q[1 + c][0] += hzu[c];
             }
             q[Self::IP][0] = qp.hup[i] - rate;
             q[Self::IP][Self::IP] = qp.hpp[i] + rate;
@@ -1214,6 +1226,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             let mut dz = [0.0; NZ];
             dz.copy_from_slice(&x[..NZ]);
             st.dz[i] = dz;
+            let mut du = 0.0;
             if i + 1 < n {
                 let kg = &self.kg[i];
                 let mut u = self.kff[i];
@@ -1255,11 +1268,12 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                     roll.pair(it.bs[i][k], it.bz[i][k], ds, dzk);
                 }
                 du_prev = u;
+                du = u;
                 x = xn;
             }
             for j in rows.of_stage(i) {
                 let gj = &bl.g[j];
-                let mut a = rows.ct[j] * dt;
+                let mut a = rows.ct[j] * dt + rows.gu[j] * du;
                 for c in 0..NZ {
                     a += gj[c] * dz[c];
                 }
@@ -1351,9 +1365,10 @@ fn compute_residuals<const NZ: usize>(
                 rd[c] -= it.y[i - 1][c];
             }
         }
+        let u = if i + 1 < n { it.u[i] } else { 0.0 };
         for j in rows.of_stage(i) {
             let g = &bl.g[j];
-            let mut gv = rows.ct[j] * it.t - it.sg[j];
+            let mut gv = rows.ct[j] * it.t + rows.gu[j] * u - it.sg[j];
             for c in 0..NZ {
                 gv += g[c] * dz[c];
                 rd[c] += it.rz[j] * g[c];
@@ -1454,6 +1469,9 @@ fn stage_input_residuals<const NZ: usize>(
     let b = &bl.b[i];
     for r in 0..NZ {
         rd += b[r] * it.y[i][r];
+    }
+    for j in qp.rows.of_stage(i) {
+        rd += it.rz[j] * qp.rows.gu[j];
     }
     let z = &it.bz[i];
     rd += z[0] - z[1] + z[2] - z[3];
