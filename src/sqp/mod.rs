@@ -233,6 +233,10 @@ const STALL_PROGRESS: f64 = 0.95;
 /// See [`STALL_ITERATIONS`], m.
 const STALL_VIOLATION: f64 = 1e-2;
 
+/// A feasible iterate's penalty weight is lowered to this many times the largest multiplier
+/// when it is more than this many times its target (see [`Sqp::settle_penalty`]).
+const PENALTY_OVER_MULTIPLIER: f64 = 4.0;
+
 /// The SQP's state between iterations.
 struct Sqp<'a> {
     problem: &'a Problem,
@@ -528,6 +532,15 @@ impl<'a> Sqp<'a> {
         } else {
             None
         };
+        if status == Some(Status::Infeasible) && self.best_feasible.is_some() {
+            // An iterate without violation was seen, so the problem is not infeasible: the
+            // weight is too low for this iterate's multipliers (it was lowered at a feasible
+            // iterate, see `settle_penalty`).
+            self.mu =
+                (self.problem.obstacle_model.penalty_growth() * self.mu).min(settings.max_penalty);
+            self.stalled = 0;
+            return None;
+        }
         if status.is_some() {
             self.history.push(IterationLog::new(
                 it, &self.ev, 0.0, pred, 1.0, self.delta, true,
@@ -613,6 +626,7 @@ impl<'a> Sqp<'a> {
         self.missing_retries = 0;
         self.use_trial_rows = false;
         self.note_feasible();
+        self.settle_penalty();
         if rho > 0.5 && step > 0.8 * self.delta {
             self.delta = (2.0 * self.delta).min(settings.max_trust);
         } else if rho < 0.25 {
@@ -622,6 +636,23 @@ impl<'a> Sqp<'a> {
             Next::Stop(Status::Optimal)
         } else {
             Next::Continue
+        }
+    }
+
+    /// Lowers a penalty weight far above the multipliers once the iterate is feasible. A
+    /// weight raised on the way through obstacles can end tens of times the largest
+    /// multiplier; it then prices the second-order violation of every curved row that a step
+    /// grazes above what the step gains, and the trust region shrinks to nothing before the
+    /// optimum. The exact penalty only needs a weight above the multipliers.
+    fn settle_penalty(&mut self) {
+        if self.ev.violation_max > self.settings.tol_violation {
+            return;
+        }
+        let target =
+            (PENALTY_OVER_MULTIPLIER * self.ws.max_corridor_dual()).max(self.settings.penalty);
+        if target * PENALTY_OVER_MULTIPLIER < self.mu {
+            self.mu = target;
+            self.raised_at_slack = None;
         }
     }
 
