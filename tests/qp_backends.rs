@@ -5,7 +5,7 @@
 //! (Whole plans with either backend are compared in `speed_regression.rs`.)
 
 use proptest::prelude::*;
-use tractrix::ocp::Objective;
+use tractrix::ocp::{Objective, ObstacleModel};
 use tractrix::qp::{
     ClarabelBackend, IpmSettings, QpBackend, QpStatus, RiccatiBackend, StageQp, StageSolution,
 };
@@ -151,11 +151,29 @@ const NEARLY_LINEAR: Expect = Expect {
 /// solves, with the same objective and the same largest multiplier of the elastic rows (the
 /// penalty update reads it).
 fn same_qps(name: &str, objective: Objective, expect: Expect) {
+    same_qps_with(
+        name,
+        objective,
+        ObstacleModel::Dilated,
+        tight_riccati(),
+        expect,
+    );
+}
+
+/// [`same_qps`] under the obstacle model `model`, with `riccati` as the backend compared.
+fn same_qps_with(
+    name: &str,
+    objective: Objective,
+    model: ObstacleModel,
+    riccati: RiccatiBackend,
+    expect: Expect,
+) {
     let mut p = builtin(name).unwrap().problem().unwrap();
     p.objective = objective;
+    p.obstacle_model = model;
     let mut cmp = Compare {
         reference: tight_clarabel(),
-        riccati: tight_riccati(),
+        riccati,
         other: StageSolution::default(),
         diffs: Diffs::default(),
     };
@@ -221,6 +239,29 @@ fn obstacles_j3_qps_match_clarabel() {
     same_qps(
         "paper-obstacles",
         Objective::WeightedCentering,
+        NEARLY_LINEAR,
+    );
+}
+
+#[test]
+fn obstacles_exact_j2_qps_match_clarabel() {
+    // Clearance rows at poses between samples read the stage's input too (`Rows::gu`).
+    // Three of these 44 QPs (about 12 000 rows, hundreds violated at a penalty near 1e5)
+    // need 100-120 interior-point iterations from a cold start: more than the default limit
+    // of 100, which the planner meets as a failed QP and a cut trust region (once in a
+    // whole plan there, with its own QP sequence). Here the limit is raised, at the
+    // planner's tolerance of 1e-9.
+    let riccati = RiccatiBackend::with_settings(IpmSettings {
+        tolerance: 1e-9,
+        max_iter: 200,
+        reduction_gap: 0.0,
+        ..IpmSettings::default()
+    });
+    same_qps_with(
+        "paper-obstacles",
+        Objective::TrailerCentering,
+        ObstacleModel::Exact,
+        riccati,
         NEARLY_LINEAR,
     );
 }

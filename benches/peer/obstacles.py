@@ -9,6 +9,7 @@ markdown table.
 
   python benches/peer/obstacles.py [--tractrix PATH] [--dir DIR] [--limit N]
                                    [--objectives j1,j3,j5] [--warm tractrix|init] [--keep DIR]
+                                   [--obstacle-model dilated|exact]
 
 Scenarios: the built-in `paper-obstacles` (from `tractrix scenarios export`; `--no-builtin`
 skips it) and every `*.toml` in `--dir` (sorted by name, at most `--limit`), e.g. the output of
@@ -68,7 +69,8 @@ def run_case(cmd, toml: Path, obj: str, out: Path, a) -> tuple[str, str]:
     tx_dir = out / "tractrix"
     # Exit 1 is "no optimal plan" (the plan and report are still written): not an error here.
     subprocess.run(cmd + ["plan", str(toml), "--objective", obj, "--out", str(tx_dir),
-                          "--quiet"], cwd=REPO, capture_output=True, text=True)
+                          "--obstacle-model", a.obstacle_model, "--quiet"],
+                   cwd=REPO, capture_output=True, text=True)
     rep = json.loads((tx_dir / "report.json").read_text())
     tx_path = tx_dir / "path.csv"
     have_tx = tx_path.exists() and rep.get("n_samples") == sc.n + 1
@@ -135,6 +137,9 @@ def main():
     ap.add_argument("--max-time", type=float, default=600.0,
                     help="IPOPT's wall-time limit per solve, s (default 600)")
     ap.add_argument("--keep", metavar="DIR", help="keep scenarios and plans in DIR")
+    ap.add_argument("--obstacle-model", choices=["dilated", "exact"], default="dilated",
+                    help="tractrix's obstacle model (`tractrix plan --obstacle-model`; "
+                         "default dilated, tractrix's default)")
     a = ap.parse_args()
     peer.EXPAND = a.expand
     peer.MAX_WALL_TIME = a.max_time
@@ -169,7 +174,8 @@ def main():
           f"(separating line per body/obstacle pair at every sample and {a.between} poses "
           f"between samples; outline points against the road edges), warm start: {a.warm}. "
           f"J = both plans evaluated by the peer's own rollout; clearances and checks by "
-          f"`tractrix check --json` on both path.csv files. Work dir: {work}; "
+          f"`tractrix check --json` on both path.csv files; tractrix's obstacle model: "
+          f"{a.obstacle_model}. Work dir: {work}; "
           f"{time.perf_counter() - t0:.0f} s in all.\n")
     print("| scenario | objective | J tractrix | J peer | (J_tractrix - J_peer) / J_peer | "
           "obstacle clearance tractrix m | obstacle clearance peer m | check tractrix / peer |"
