@@ -550,10 +550,17 @@ fn point_groups(problem: &Problem, points: &[BodyPoint]) -> (Vec<PointGroup>, Ve
     (groups, group_of)
 }
 
-/// Poses per interval of length `ds` with clearance records, at most [`POSE_SPACING`] apart.
+/// Most poses per interval: the records of an interval grow with them, so beyond
+/// `MAX_POSES * POSE_SPACING` = 1.6 m the poses lie further apart instead.
+const MAX_POSES: usize = 16;
+
+/// Poses per interval of length `ds` with clearance records, at most [`POSE_SPACING`] apart
+/// (up to [`MAX_POSES`] of them).
 fn poses_per_interval(ds: f64) -> usize {
     // A little slack so that ds = 0.1 (to round-off) keeps one pose.
-    ((ds / POSE_SPACING) - 1e-9).ceil().clamp(1.0, 16.0) as usize
+    ((ds / POSE_SPACING) - 1e-9)
+        .ceil()
+        .clamp(1.0, MAX_POSES as f64) as usize
 }
 
 #[cfg(test)]
@@ -627,12 +634,11 @@ mod tests {
                             continue;
                         }
                         let fd = (p.value - m.value) / (2.0 * h);
-                        let g = r
-                            .grad
-                            .get(c)
-                            .copied()
-                            .filter(|_| c < pb.vehicle.state_dim());
-                        let g = g.unwrap_or(r.grad_u);
+                        let g = if c < pb.vehicle.state_dim() {
+                            r.grad[c]
+                        } else {
+                            r.grad_u
+                        };
                         assert!(
                             (fd - g).abs() <= 1e-5 * (1.0 + fd.abs()),
                             "s {s} key {:#x} component {c}: {fd} vs {g}",

@@ -491,11 +491,16 @@ impl<'a> Sqp<'a> {
         if lambda > 0.5 * self.mu && raise_pays && self.mu < settings.max_penalty {
             self.raised_at_slack = Some(slack);
             (2.0 * lambda)
-                .max(self.problem.obstacle_model.penalty_growth() * self.mu)
+                .max(self.grown_penalty())
                 .min(settings.max_penalty)
         } else {
             self.mu
         }
+    }
+
+    /// The penalty weight one growth step above the current one (before the cap).
+    fn grown_penalty(&self) -> f64 {
+        self.problem.obstacle_model.penalty_growth() * self.mu
     }
 
     /// Whether the QP's step says the iteration is over: a negligible predicted reduction at
@@ -536,8 +541,7 @@ impl<'a> Sqp<'a> {
             // An iterate without violation was seen, so the problem is not infeasible: the
             // weight is too low for this iterate's multipliers (it was lowered at a feasible
             // iterate, see `settle_penalty`).
-            self.mu =
-                (self.problem.obstacle_model.penalty_growth() * self.mu).min(settings.max_penalty);
+            self.mu = self.grown_penalty().min(settings.max_penalty);
             self.stalled = 0;
             return None;
         }
