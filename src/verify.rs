@@ -96,6 +96,12 @@ const MAX_TRAVEL: f64 = 15.0;
 pub const REFINE_WINDOW: f64 = 0.01;
 /// Golden-section steps between two rows (the bracket shrinks to 1e-4 of the interval).
 const TIME_ITERATIONS: usize = 20;
+/// The branch and bound of obstacle distances between the rows ([`DipSearch`]) leaves a
+/// stretch alone once its motion bound is within this much of the smallest distance found, m.
+const DIP_TOLERANCE: f64 = 1e-4;
+/// ... and halves a stretch no shorter than this (distance driven), m; a golden-section
+/// search then refines the smallest value found within this much of it.
+const DIP_WIDTH: f64 = 0.01;
 /// Golden-section steps along a rectangle edge around its sampled minimum.
 const EDGE_ITERATIONS: usize = 20;
 /// Samples either side of the nearest point searched between two rows.
@@ -150,8 +156,9 @@ pub struct CheckReport {
     /// Largest heading difference, rad.
     pub max_heading_error: f64,
     /// Smallest clearance of a body to a road edge or obstacle over the motion, m
-    /// (negative: overlap): the attained minimum at the rows and, around every sampled local
-    /// minimum near the smallest, between them (see [`REFINE_WINDOW`]). Road edges are
+    /// (negative: overlap): the attained minimum at the rows and between them (road edges
+    /// around every sampled local minimum near the smallest, see [`REFINE_WINDOW`];
+    /// obstacles everywhere, by branch and bound on the motion). Road edges are
     /// measured along the road normal (`width(s) - e`), obstacles by polygon distance.
     pub min_clearance: f64,
     /// The same over road edges only, m.
@@ -1048,10 +1055,11 @@ impl<'a> Ctx<'a> {
     /// The attained minimum clearance over the motion (`CheckReport::min_clearance`): the
     /// rows' values, refined at and between the rows around every sampled local minimum of a
     /// (body, constraint) pair that lies within [`REFINE_WINDOW`] of the smallest row value.
-    /// Between two rows the clearance of a pair is a smooth function of the distance driven
-    /// (its dip below the rows' values is of order `ds^2`), so a golden-section search on
-    /// each neighbouring interval finds it; along a rectangle edge the same search refines
-    /// the sampled minimum.
+    /// Between two rows the clearance of a pair from a road edge is a smooth function of the
+    /// distance driven (its dip below the rows' values is of order `ds^2`), so a
+    /// golden-section search on each neighbouring interval finds it; along a rectangle edge
+    /// the same search refines the sampled minimum. Obstacles are then searched between
+    /// every two rows ([`DipSearch`]), whatever their rows' values.
     fn min_clearance(&self, rep: &mut CheckReport, stretches: &[Stretch], rows: &[Vec<Vec<f64>>]) {
         let units = self.vehicle.units();
         let nc = self.n_constraints();
@@ -1114,6 +1122,34 @@ impl<'a> Ctx<'a> {
                     constraint: c,
                     focus,
                 });
+            }
+        }
+        for (j, seg) in stretches.iter().enumerate() {
+            for body in self.vehicle.bodies() {
+                for c in 2..nc {
+                    let search = DipSearch {
+                        ctx: self,
+                        stretches,
+                        j,
+                        body,
+                        c,
+                        speed: self.speed(body, seg.kappa),
+                    };
+                    let Some((v, l)) = search.run(rows, best[c]) else {
+                        continue;
+                    };
+                    best[c] = v;
+                    if v < overall {
+                        overall = v;
+                        at = Some(Where {
+                            stretch: j,
+                            l,
+                            body: body.0,
+                            constraint: c,
+                            focus: None,
+                        });
+                    }
+                }
             }
         }
         rep.min_clearance_at = at.and_then(|w| {
@@ -1395,6 +1431,67 @@ struct Where {
     body: usize,
     constraint: usize,
     focus: Option<(usize, f64)>,
+}
+
+/// The smallest distance of one body from one obstacle over one stretch between two rows,
+/// where it is below what the rows and their refinement found, by branch and bound on the
+/// motion: no point of the body moves faster than `speed` per metre driven, so over
+/// `[la, lb]` with distances `fa`, `fb` at its ends the distance stays at least
+/// `(fa + fb - speed (lb - la)) / 2`. A corner that passes an obstacle vertex dips like
+/// `hypot(d, t)` in the distance driven `t`, far sharper than the dip [`REFINE_WINDOW`] is
+/// made for (and on a plan whose smallest clearance is a road edge's, such a dip was not
+/// refined at all: 7 mm was missed on one plan).
+struct DipSearch<'a> {
+    ctx: &'a Ctx<'a>,
+    stretches: &'a [Stretch],
+    j: usize,
+    body: Body,
+    c: usize,
+    speed: f64,
+}
+
+impl DipSearch<'_> {
+    /// `(distance, distance driven into the stretch)` of the smallest distance below
+    /// `best`, if there is one.
+    fn run(&self, rows: &[Vec<Vec<f64>>], best: f64) -> Option<(f64, f64)> {
+        let (bi, c) = (self.body.0, self.c);
+        let (fa, fb) = (rows[self.j][bi][c], rows[self.j + 1][bi][c]);
+        if !(fa.is_finite() && fb.is_finite()) {
+            return None;
+        }
+        let l_total = self.stretches[self.j].l_total;
+        let mut low = (best, None);
+        self.bisect((0.0, fa), (l_total, fb), &mut low);
+        let l = low.1?;
+        let f = |l: f64| self.at(l);
+        let (v, l1) = golden_argmin(
+            &f,
+            (l - DIP_WIDTH).max(0.0),
+            (l + DIP_WIDTH).min(l_total),
+            TIME_ITERATIONS,
+        );
+        Some(if v < low.0 { (v, l1) } else { (low.0, l) })
+    }
+
+    fn at(&self, l: f64) -> f64 {
+        self.ctx
+            .exact_clearance(self.stretches, self.j, l, self.body, self.c, None)
+            .0
+    }
+
+    fn bisect(&self, (la, fa): (f64, f64), (lb, fb): (f64, f64), low: &mut (f64, Option<f64>)) {
+        let w = lb - la;
+        if 0.5 * (fa + fb - self.speed * w) >= low.0 - DIP_TOLERANCE || w <= DIP_WIDTH {
+            return;
+        }
+        let lm = la + 0.5 * w;
+        let fm = self.at(lm);
+        if fm < low.0 {
+            *low = (fm, Some(lm));
+        }
+        self.bisect((la, fa), (lm, fm), low);
+        self.bisect((lm, fm), (lb, fb), low);
+    }
 }
 
 /// The corner of a rectangle nearest to a polygon (a body's point nearest an obstacle, for

@@ -408,3 +408,95 @@ fn absurd_rows_are_checked_with_bounded_work() {
         .iter()
         .any(|x| x.0 == "curvature" && (x.2 - 8.5).abs() < 1e-9));
 }
+
+/// A corner that passes an obstacle vertex between two rows comes closest like `hypot(d, t)`
+/// in the distance driven `t`: a dip far sharper than the road edges' between rows. The
+/// plan (`tests/data/corner_dip`, cebon-17m at ds 0.5, from the IPOPT peer of
+/// `benches/peer`, whose obstacle rows hold at 5 poses between samples) passes a box 0.042 m
+/// away between two rows that are both more than 0.05 m from it, on a road whose edge is
+/// closer still (0.047 m). The check must report the attained minimum. The truth is
+/// computed here: the tractor's rear axle driven between the rows' poses on the circular arc
+/// of each row's `kappa` (its length from the chord), 2000 poses per interval, the tractor's
+/// rectangle against the box by polygon distance.
+#[test]
+fn obstacle_clearance_between_rows_is_the_attained_minimum() {
+    use geo::{Distance, Euclidean, LineString, Polygon};
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/corner_dip");
+    let (code, out, err) = run(&[
+        "check",
+        data.join("scenario.toml").to_str().expect("utf-8"),
+        data.join("path.csv").to_str().expect("utf-8"),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let v: Value = serde_json::from_str(&out).expect("JSON");
+    let reported = v["min_clearance_obstacle"].as_f64().expect("clearance");
+
+    // cebon-17m's tractor (DESIGN, vehicle presets) and the scenario's box.
+    let vehicle = tractrix::vehicle::Vehicle::preset("cebon-17m").expect("preset");
+    let (rear, front) = vehicle.body_extent(tractrix::vehicle::Body::LEAD);
+    let h = 0.5 * vehicle.width;
+    let sc: toml::Table = std::fs::read_to_string(data.join("scenario.toml"))
+        .expect("scenario")
+        .parse()
+        .expect("TOML");
+    let corners: Vec<(f64, f64)> = sc["obstacles"][0]["polygon"]
+        .as_array()
+        .expect("polygon")
+        .iter()
+        .map(|p| (p[0].as_float().unwrap(), p[1].as_float().unwrap()))
+        .collect();
+    let obstacle = Polygon::new(LineString::from(corners), vec![]);
+    let rows: Vec<[f64; 4]> = std::fs::read_to_string(data.join("path.csv"))
+        .expect("plan")
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            [c[1], c[2], c[3], c[4]]
+        })
+        .collect();
+    let tractor = |x: f64, y: f64, th: f64| {
+        let pts: Vec<(f64, f64)> = [(rear, -h), (front, -h), (front, h), (rear, h)]
+            .iter()
+            .map(|&(a, b)| {
+                let p = pt(x, y, th, a, b);
+                (p[0], p[1])
+            })
+            .collect();
+        Polygon::new(LineString::from(pts), vec![])
+    };
+    let mut truth = f64::INFINITY;
+    let mut at_rows = f64::INFINITY;
+    for w in rows.windows(2) {
+        let ([x, y, th, k], [x1, y1, ..]) = (w[0], w[1]);
+        at_rows = at_rows.min(Euclidean.distance(&tractor(x, y, th), &obstacle));
+        let chord = (x1 - x).hypot(y1 - y);
+        let l = if k.abs() > 1e-12 {
+            2.0 * (0.5 * chord * k.abs()).asin() / k.abs()
+        } else {
+            chord
+        };
+        for m in 1..2000 {
+            let t = l * m as f64 / 2000.0;
+            let (dx, dy) = if k.abs() > 1e-12 {
+                ((k * t).sin() / k, (1.0 - (k * t).cos()) / k)
+            } else {
+                (t, 0.0)
+            };
+            let (px, py) = (
+                x + dx * th.cos() - dy * th.sin(),
+                y + dx * th.sin() + dy * th.cos(),
+            );
+            truth = truth.min(Euclidean.distance(&tractor(px, py, th + k * t), &obstacle));
+        }
+    }
+    assert!(
+        at_rows > 0.05 && truth < 0.045,
+        "rows {at_rows}, between {truth}"
+    );
+    assert!(
+        (reported - truth).abs() <= 1e-4,
+        "reported {reported} m, attained {truth} m"
+    );
+}

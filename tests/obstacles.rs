@@ -85,11 +85,9 @@ fn obstacle_plan_clears_both_obstacles_and_stays_on_the_road() {
 /// check's, attained over the motion on the exact rectangles and polygons.
 /// - Dilated (the default): a verified optimum that passes its nearest box close by (the box
 ///   binds, which is what those scenarios exist for).
-/// - Exact: a verified optimum that comes no closer to a box than the margin by more than
-///   0.01 m, with an objective no worse than the dilated model's (which keeps more room than
-///   the margin). That it passes each binding box within 0.01 m of the margin holds on five of
-///   these six seeds: on seed 2 a box vertex binds against the reach of a body side beyond its
-///   end between two poses, 0.062 m from the body itself (docs/PERFORMANCE.md).
+/// - Exact: a verified optimum that passes its nearest box at the margin (within 0.01 m: it
+///   neither cuts into the margin between poses nor keeps room it need not), with an objective
+///   no worse than the dilated model's (which keeps more room than the margin).
 #[test]
 fn generated_obstructions_under_both_obstacle_models() {
     use tractrix::ocp::{ObstacleModel, Problem};
@@ -128,7 +126,7 @@ fn generated_obstructions_under_both_obstacle_models() {
             "seed {seed}: the nearest box is {cd} m away"
         );
         assert!(
-            ce >= exact.margin - 0.01,
+            (ce - exact.margin).abs() <= 0.01,
             "seed {seed}: clearance {ce} m at a margin of {} m",
             exact.margin
         );
@@ -138,7 +136,7 @@ fn generated_obstructions_under_both_obstacle_models() {
 }
 
 /// The exact obstacle model on the obstacle scenario (j2, which converges in a few dozen
-/// iterations; j3 creeps along the binding vertex to the iteration limit, docs/PERFORMANCE.md):
+/// iterations; j3 needs about 80, docs/PERFORMANCE.md):
 /// a verified optimum that passes the binding obstacle at the margin (within 0.01 m, the
 /// independent check's attained clearance) with a lower objective than the dilated model's,
 /// whose corridor keeps more room than the margin where a body side passes an obstacle corner

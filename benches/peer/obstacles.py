@@ -9,12 +9,14 @@ markdown table.
 
   python benches/peer/obstacles.py [--tractrix PATH] [--dir DIR] [--limit N]
                                    [--objectives j1,j3,j5] [--warm tractrix|init] [--keep DIR]
-                                   [--obstacle-model dilated|exact]
+                                   [--obstacle-model dilated|exact] [--peer-from DIR]
 
 Scenarios: the built-in `paper-obstacles` (from `tractrix scenarios export`; `--no-builtin`
 skips it) and every `*.toml` in `--dir` (sorted by name, at most `--limit`), e.g. the output of
 `cargo run --release --example obstacle_scenarios -- DIR COUNT`. The tractrix binary:
---tractrix PATH, else $TRACTRIX, else `cargo run --release --` in the repository root.
+--tractrix PATH, else $TRACTRIX, else `cargo run --release --` in the repository root. `--peer-from DIR` takes the peer's plans
+from an earlier run's `--keep DIR` instead of solving again (tractrix plans afresh), to
+measure a change to tractrix against the same peer optima in seconds.
 """
 
 from __future__ import annotations
@@ -76,9 +78,17 @@ def run_case(cmd, toml: Path, obj: str, out: Path, a) -> tuple[str, str]:
     have_tx = tx_path.exists() and rep.get("n_samples") == sc.n + 1
     k_tx = peer.read_path_kappas(tx_path, sc.n) if have_tx else None
 
-    warm = k_tx if (a.warm == "tractrix" and have_tx) else peer.initial_guess(sc)
-    k_peer, model, info = peer.solve_exact(sc, warm, a.screen, a.between,
-                                           log=lambda m: print(m, file=sys.stderr))
+    if a.peer_from:
+        kept = Path(a.peer_from) / "runs" / out.name / "peer-path.csv"
+        k_peer = peer.read_path_kappas(kept, sc.n)
+        pairs, st = "kept", {"status": f"kept from {kept.parent}", "iterations": "-"}
+        info = dict(rounds="-", ipopt_wall_s=math.nan, build_time_s=math.nan,
+                    min_distance_left_out=math.nan)
+    else:
+        warm = k_tx if (a.warm == "tractrix" and have_tx) else peer.initial_guess(sc)
+        k_peer, model, info = peer.solve_exact(sc, warm, a.screen, a.between,
+                                               log=lambda m: print(m, file=sys.stderr))
+        pairs, st = len(model.pairs), model.stats
     peer_path = out / "peer-path.csv"
     peer.write_path_csv(sc, k_peer, peer_path)
 
@@ -95,7 +105,6 @@ def run_case(cmd, toml: Path, obj: str, out: Path, a) -> tuple[str, str]:
         rel = (jt - jp) / abs(jp)
     else:
         jt = z_err = rel = math.nan
-    st = model.stats
     row = (f"| {name} | {obj} | {fmt(jt, '.10g')} | {fmt(jp, '.10g')} | "
            f"{fmt(100 * rel, '+.3f')} % | "
            f"{fmt(ch_tx.get('min_clearance_obstacle', math.nan), '.4f')} | "
@@ -106,7 +115,7 @@ def run_case(cmd, toml: Path, obj: str, out: Path, a) -> tuple[str, str]:
               f"{rep.get('status')}{' verified' if rep.get('verified') else ''}, "
               f"{rep.get('sqp_iterations')} SQP it. | "
               f"{st['status']}, {st['iterations']} it., {info['rounds']} round(s) | "
-              f"{len(model.pairs)} | {fmt(info['min_distance_left_out'], '.2f')} | "
+              f"{pairs} | {fmt(info['min_distance_left_out'], '.2f')} | "
               f"{fmt(ch_tx.get('min_clearance_road', math.nan), '.4f')} / "
               f"{fmt(ch_peer.get('min_clearance_road', math.nan), '.4f')} | "
               f"{fmt(rep.get('cost', math.nan), '.10g')} | {fmt(z_err, '.1e')} | "
@@ -140,6 +149,8 @@ def main():
     ap.add_argument("--obstacle-model", choices=["dilated", "exact"], default="dilated",
                     help="tractrix's obstacle model (`tractrix plan --obstacle-model`; "
                          "default dilated, tractrix's default)")
+    ap.add_argument("--peer-from", metavar="DIR",
+                    help="the peer's plans from an earlier run's --keep DIR (no IPOPT solve)")
     a = ap.parse_args()
     peer.EXPAND = a.expand
     peer.MAX_WALL_TIME = a.max_time

@@ -11,32 +11,40 @@
 //!
 //! Both are held at every sample and at poses between samples no more than 0.1 m apart
 //! (the rollout from the sample with the interval's curvature; their records depend on that
-//! curvature too, the QP's rows on the stage's input). Between two poses a body moves along
-//! its axis, so a vertex that is just ahead of a body's front (or just behind its rear) at
-//! one pose may be level with its side at the next, and the body's corner would cut it in
-//! between while both poses look clear. So the side line counts as reaching beyond either
-//! end by the distance the vertex can move along the body's axis until the next pose
-//! ([`sweep_factor`] times the rear axle's travel): that is where the vertex will be at the
-//! next pose. The poses keep that reach short where the samples are far apart (on generated
-//! obstructions at `ds` 0.2-0.5, a reach of one sample cost 0.2-52 % of the objective; see
-//! docs/PERFORMANCE.md). Beyond that sweep the distance is the one from the end of the
-//! extended side, so that the constraint's value is continuous in the
-//! vertex's position and no violation appears or vanishes at once (a merit that jumps stalls
-//! the SQP). A corner that moves towards an obstacle's side between samples cannot cross it
-//! while it is outside at both (a half-plane is convex), so the corners need no such sweep.
-//! This is the between-sample bound the issue asked for, computed, instead of widening the
-//! obstacles in `s` by the spacing of the body points (which cost up to `spacing tan(angle)`
-//! of room where a body side passes an obstacle corner at an angle).
+//! curvature too, the QP's rows on the stage's input). Between two poses the bodies move, and
+//! the clearance between two segments (a body side and an obstacle vertex's path relative to
+//! the body, or a polygon side and a corner's path) is attained at an end of one of them. The
+//! ends of the paths are the poses' records; the ends of the body sides, its corners, get a
+//! third kind:
+//!
+//! - **Corners against vertex chords** ([`chord_records`]): where a corner of the facing side
+//!   has its foot strictly between the places of an obstacle vertex at two consecutive poses,
+//!   in the body's frame, its signed distance from the chord between them. The chord follows
+//!   the vertex's path to within its sagitta (below 0.3 mm at 0.1 m on any curve the vehicle
+//!   can drive).
+//!
+//! So a corner cannot cut a vertex between poses while both look clear, and no side has to
+//! reach beyond its ends to prevent it (that reach, one pose's motion, cost up to 12 % of the
+//! objective on generated obstructions; docs/PERFORMANCE.md). A corner that moves towards an
+//! obstacle's side cannot cross it while it is outside at both poses (a half-plane is
+//! convex). Beyond a side's ends the distance of a vertex is the one from the nearer corner,
+//! so that the constraint's value is continuous in the vertex's position and no violation
+//! appears or vanishes at once (a merit that jumps stalls the SQP); a chord record appears
+//! where its corner's foot enters the chord, at the distance of a pose's place from that
+//! corner, so with a violation no larger than that pose's own record's. This bounds the
+//! motion between samples exactly, instead of widening the obstacles in `s` by the spacing
+//! of the body points (which cost up to `spacing tan(angle)` of room where a body side
+//! passes an obstacle corner at an angle).
 //!
 //! The gradients are exact: a corner's distance changes by the unit vector from the nearest
 //! point of the polygon dotted with the corner's motion; with a vertex at body coordinates
 //! `(a, b)` (fixed on the ground), `da = -t . dP/dz` and `db = -n . dP/dz`, where `P` is the
 //! body point at `(a, b)` and `t`, `n` the body's axis and left normal.
 
-use super::corridor::{Corridor, ObstacleShape, Side};
+use super::corridor::{Corridor, ObstacleShape};
 use crate::body::{BodyPoint, Gradient, VehicleFrame};
-use crate::model::MAX_NZ;
-use crate::vehicle::{Vehicle, MAX_UNITS};
+use crate::model::{StepJacobian, MAX_NZ};
+use crate::vehicle::{Body, Vehicle, MAX_UNITS};
 
 /// One exact clearance constraint at one pose: an obstacle vertex against a body side, or
 /// a body corner against an obstacle. The pose is a sample's or one between it and the next
@@ -47,7 +55,8 @@ pub struct ClearanceRecord {
     pub stage: usize,
     /// What it constrains, increasing within a stage: [`pose_key`] of the pose plus
     /// `vertex * MAX_UNITS + body` for a vertex, [`CORNER_KEYS`] `+ (obstacle * MAX_UNITS +
-    /// body) * 4 + corner` for a corner.
+    /// body) * 4 + corner` for a corner, [`CHORD_KEYS`] `+ (vertex * MAX_UNITS + body) * 2 +
+    /// end` for a corner against the chord from this pose to the next.
     pub key: u64,
     /// `margin - distance`: positive when the two are closer than the margin (or overlap), m.
     pub value: f64,
@@ -71,38 +80,40 @@ impl ClearanceRecord {
     }
 }
 
-/// Bound on how far a point fixed on the ground moves along a body's axis, relative to the
-/// body, per metre driven by unit 1's rear axle: a towed axle moves at most `1 + kappa |M|`
-/// times as fast (its hitch's speed, `kappa` the largest curvature and `M` the hitch offset
-/// ahead of it), and the body's turning adds `kappa` times the point's distance from the axis
-/// (half a width and the margin).
-pub(crate) fn sweep_factor(vehicle: &Vehicle, margin: f64) -> f64 {
-    let k = vehicle.max_curvature;
-    let hitch = (0..vehicle.units() - 1)
-        .map(|j| vehicle.link(j).0.abs())
-        .fold(0.0, f64::max);
-    let half = vehicle
-        .bodies()
-        .map(|b| 0.5 * vehicle.body_width(b))
-        .fold(0.0, f64::max);
-    (1.0 + k * hitch) * (1.0 + k * (half + margin))
+/// What the clearance records of a problem are taken against: its vehicle, the corridor's
+/// obstacles and margin, and how far behind and ahead of a pose (`s`) an obstacle vertex
+/// can meet a body.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Clearances<'a> {
+    /// The vehicle.
+    pub vehicle: &'a Vehicle,
+    /// The corridor, with the obstacles' shapes and vertices.
+    pub corridor: &'a Corridor,
+    /// `(behind, ahead)`, m.
+    pub reach: (f64, f64),
 }
 
-/// The records of one pose with frame `fr` and stage `stage`, in key order: the vertex
-/// records, then the corner records, against the corridor's obstacles and margin. `sweep`
-/// is how far a vertex moves along a body until the next pose, with its gradient.
-pub(crate) fn records(
-    vehicle: &Vehicle,
-    corridor: &Corridor,
-    reach: (f64, f64),
-    sweep: (f64, &Gradient),
-    fr: &VehicleFrame,
-    stage: usize,
-    out: &mut Vec<ClearanceRecord>,
-) {
-    let margin = corridor.margin();
-    vertex_records(vehicle, corridor, reach, sweep, fr, stage, out);
-    corner_records(vehicle, &corridor.shapes, margin, fr, stage, out);
+impl Clearances<'_> {
+    /// The records of one pose with frame `fr` and stage `stage`, in key order: the vertex
+    /// records, then the corner records.
+    pub(crate) fn records(&self, fr: &VehicleFrame, stage: usize, out: &mut Vec<ClearanceRecord>) {
+        let margin = self.corridor.margin();
+        vertex_records(self.vehicle, self.corridor, self.reach, fr, stage, out);
+        corner_records(self.vehicle, &self.corridor.shapes, margin, fr, stage, out);
+    }
+
+    /// The chord records ([`chord_records`]) between the consecutive poses `a` and `b` of
+    /// stage `stage` (`nz` state components), keyed `key + CHORD_KEYS + ...`.
+    pub(crate) fn chords(
+        &self,
+        a: ChainedPose,
+        b: ChainedPose,
+        nz: usize,
+        (stage, key): (usize, u64),
+        out: &mut Vec<ClearanceRecord>,
+    ) {
+        chord_records(self, a, b, nz, (stage, key), out);
+    }
 }
 
 /// Keys of corner records start here (above every vertex record's).
@@ -195,15 +206,14 @@ fn signed_distance(polygon: &[[f64; 2]], q: [f64; 2]) -> Option<(f64, [f64; 2])>
     Some((sign * d, away))
 }
 
-/// The records of one sample with frame `fr` and stage `stage`: every vertex of the corridor's
-/// obstacles (ordered by `s`) whose foot lies within `(behind, ahead)` of the sample, against
-/// every body within [`RECORD_REACH`] of its extent along its axis lengthened by `sweep` at
-/// either end (`d_sweep` its gradient), appended to `out` in key order.
+/// The records of one pose with frame `fr` and stage `stage`: every vertex of the corridor's
+/// obstacles (ordered by `s`) whose foot lies within `(behind, ahead)` of the pose, against
+/// every body within [`RECORD_REACH`] of its extent along its axis, appended to `out` in key
+/// order.
 fn vertex_records(
     vehicle: &Vehicle,
     corridor: &Corridor,
     (behind, ahead): (f64, f64),
-    (sweep, d_sweep): (f64, &Gradient),
     fr: &VehicleFrame,
     stage: usize,
     out: &mut Vec<ClearanceRecord>,
@@ -215,22 +225,13 @@ fn vertex_records(
             break;
         }
         for body in vehicle.bodies() {
-            let pose = fr.poses[body.0];
-            let (sin, cos) = pose.theta.sin_cos();
-            let (dx, dy) = (v.xy[0] - pose.x, v.xy[1] - pose.y);
-            let along = dx * cos + dy * sin;
-            let across = -dx * sin + dy * cos;
+            let (along, across) = body_coordinates(fr, v.xy, body);
             let (rear, front) = vehicle.body_extent(body);
-            let (rear, front) = (rear - sweep, front + sweep);
             let beyond = (rear - along).max(along - front);
             if beyond > RECORD_REACH {
                 continue;
             }
-            // The side facing an obstacle passed on its left is the vehicle's right side.
-            let out_sign = match v.side {
-                Side::Left => -1.0,
-                Side::Right => 1.0,
-            };
+            let out_sign = v.side.facing_sign();
             // Beyond the far side the vertex is on the wrong side of the body but not in it:
             // its "distance" grows again from there (a fold, so that it stays continuous and a
             // vertex far off on that side, across a U-turn say, is no violation).
@@ -242,20 +243,9 @@ fn vertex_records(
             } else {
                 lateral
             };
-            // Derivatives of the vertex's body coordinates: those of the body point at the
-            // vertex, turned into the body's frame and negated (the vertex itself is fixed).
-            let jac = fr.point_jacobian(&BodyPoint {
-                body,
-                a: along,
-                b: across,
-            });
-            let (axis, normal) = ([cos, sin], [-out_sign * sin, out_sign * cos]);
-            let d_lateral = jac.map(|c| -fold * (normal[0] * c[0] + normal[1] * c[1]));
-            let mut d_beyond = [0.0; MAX_NZ];
-            for (d, (c, ds)) in d_beyond.iter_mut().zip(jac.iter().zip(d_sweep)) {
-                let d_along = -(axis[0] * c[0] + axis[1] * c[1]);
-                *d = if along > front { d_along } else { -d_along } - ds;
-            }
+            let (d_along, d_across) = body_coordinate_gradients(fr, body, along, across);
+            let d_lateral = d_across.map(|d| fold * out_sign * d);
+            let d_beyond = d_along.map(|d| if along > front { d } else { -d });
             let (distance, grad) = distance_to_side(beyond, lateral, &d_beyond, &d_lateral);
             out.push(ClearanceRecord {
                 stage,
@@ -268,12 +258,167 @@ fn vertex_records(
     }
 }
 
-/// How far beyond the ends of a body's sweep a vertex still gets a record, m: its value
+/// A point fixed on the ground in a body's frame at one pose: how far it lies ahead of the
+/// body's axle along its axis, and to its left.
+fn body_coordinates(fr: &VehicleFrame, xy: [f64; 2], body: Body) -> (f64, f64) {
+    let pose = fr.poses[body.0];
+    let (sin, cos) = pose.theta.sin_cos();
+    let (dx, dy) = (xy[0] - pose.x, xy[1] - pose.y);
+    (dx * cos + dy * sin, -dx * sin + dy * cos)
+}
+
+/// The gradients of [`body_coordinates`] `(along, across)` with respect to the pose's state:
+/// those of the body point there, turned into the body's frame and negated (the point itself
+/// is fixed on the ground).
+fn body_coordinate_gradients(
+    fr: &VehicleFrame,
+    body: Body,
+    along: f64,
+    across: f64,
+) -> (Gradient, Gradient) {
+    let (sin, cos) = fr.poses[body.0].theta.sin_cos();
+    let jac = fr.point_jacobian(&BodyPoint {
+        body,
+        a: along,
+        b: across,
+    });
+    (
+        jac.map(|c| -(cos * c[0] + sin * c[1])),
+        jac.map(|c| -(cos * c[1] - sin * c[0])),
+    )
+}
+
+/// Keys of chord records start here (above every corner record's, below the next pose's).
+pub const CHORD_KEYS: u64 = 1 << 31;
+
+/// One pose given to [`chord_records`]: its frame, and the Jacobian of its state with
+/// respect to the state of its stage's sample and the curvature held after it.
+pub(crate) type ChainedPose<'a> = (&'a VehicleFrame, &'a StepJacobian);
+
+/// The Jacobian of a state with respect to itself (and none on the curvature), for the pose
+/// at a sample.
+pub(crate) fn identity_step(nz: usize) -> StepJacobian {
+    let mut jac = [[0.0; MAX_NZ + 1]; MAX_NZ];
+    for (r, row) in jac.iter_mut().enumerate().take(nz) {
+        row[r] = 1.0;
+    }
+    jac
+}
+
+/// The gradient `g` with respect to a pose's state, turned into one with respect to the
+/// sample's state and (second) the curvature, through `jac` ([`ChainedPose`]).
+pub(crate) fn chain(g: &Gradient, jac: &StepJacobian, nz: usize) -> (Gradient, f64) {
+    let mut out = [0.0; MAX_NZ];
+    let mut du = 0.0;
+    for (row, gr) in jac.iter().zip(g).take(nz) {
+        for c in 0..nz {
+            out[c] += gr * row[c];
+        }
+        du += gr * row[nz];
+    }
+    (out, du)
+}
+
+/// The chord records between two consecutive poses `a` and `b` of stage `stage` (`nz` state
+/// components), with keys `key + CHORD_KEYS + ...` in order, appended to `out`.
+///
+/// Between two poses an obstacle vertex moves relative to a body along a path that the chord
+/// from its place at `a` to its place at `b` follows to within its sagitta (below 0.3 mm for
+/// poses 0.1 m apart on any curve the vehicle can drive). The distance from that chord to the
+/// body rectangle is the smaller of its ends' (the vertex records of the two poses) and of
+/// the distances from the rectangle's corners to the chord. So where an end of the facing
+/// side has its foot on the chord strictly between the two places, its signed distance from
+/// the chord (positive when the chord passes outside the side) gets a record: the corner
+/// cannot cut the vertex between the poses.
+fn chord_records(
+    Clearances {
+        vehicle,
+        corridor,
+        reach: (behind, ahead),
+    }: &Clearances,
+    (fa, ja): ChainedPose,
+    (fb, jb): ChainedPose,
+    nz: usize,
+    (stage, key): (usize, u64),
+    out: &mut Vec<ClearanceRecord>,
+) {
+    let (vertices, margin) = (&corridor.vertices, corridor.margin());
+    let first = vertices.partition_point(|v| v.s < fa.s - behind);
+    for (k, v) in vertices.iter().enumerate().skip(first) {
+        if v.s > fb.s + ahead {
+            break;
+        }
+        let out_sign = v.side.facing_sign();
+        for body in vehicle.bodies() {
+            let width = vehicle.body_width(body);
+            let (ua, xa) = body_coordinates(fa, v.xy, body);
+            let (ub, xb) = body_coordinates(fb, v.xy, body);
+            let (wa, wb) = (out_sign * xa - 0.5 * width, out_sign * xb - 0.5 * width);
+            // Off the far side (see the fold of the vertex records) or too far out to matter.
+            if wa.min(wb) < -width || wa.min(wb) > RECORD_REACH {
+                continue;
+            }
+            let d = [ub - ua, wb - wa];
+            let len2 = d[0] * d[0] + d[1] * d[1];
+            if len2 == 0.0 {
+                continue;
+            }
+            let (rear, front) = vehicle.body_extent(body);
+            let mut places: Option<[(Gradient, f64); 4]> = None;
+            for (end, uc) in [rear, front].into_iter().enumerate() {
+                let e = [ua - uc, wa];
+                let t = -(e[0] * d[0] + e[1] * d[1]) / len2;
+                if t <= 0.0 || t >= 1.0 {
+                    continue;
+                }
+                let len = len2.sqrt();
+                let sign = if d[0] <= 0.0 { -1.0 } else { 1.0 };
+                let f = d[0] * e[1] - d[1] * e[0];
+                let sigma = sign * f / len;
+                // Partial derivatives of sigma in (u_a, w_a, u_b, w_b).
+                let q = f / (len2 * len);
+                let partial = [
+                    sign * (-wb / len + q * d[0]),
+                    sign * ((ub - uc) / len + q * d[1]),
+                    sign * (wa / len - q * d[0]),
+                    sign * (-(ua - uc) / len - q * d[1]),
+                ];
+                let places = places.get_or_insert_with(|| {
+                    let (a_along, a_across) = body_coordinate_gradients(fa, body, ua, xa);
+                    let (b_along, b_across) = body_coordinate_gradients(fb, body, ub, xb);
+                    [
+                        chain(&a_along, ja, nz),
+                        chain(&a_across.map(|g| out_sign * g), ja, nz),
+                        chain(&b_along, jb, nz),
+                        chain(&b_across.map(|g| out_sign * g), jb, nz),
+                    ]
+                });
+                let mut grad = [0.0; MAX_NZ];
+                let mut grad_u = 0.0;
+                for (p, (g, gu)) in partial.iter().zip(places.iter()) {
+                    for c in 0..nz {
+                        grad[c] -= p * g[c];
+                    }
+                    grad_u -= p * gu;
+                }
+                out.push(ClearanceRecord {
+                    stage,
+                    key: key + CHORD_KEYS + ((k * MAX_UNITS + body.0) * 2 + end) as u64,
+                    value: margin - sigma,
+                    grad,
+                    grad_u,
+                });
+            }
+        }
+    }
+}
+
+/// How far beyond the ends of a body a vertex still gets a record, m: its value
 /// there is below `margin - RECORD_REACH`, so no violation appears or vanishes with it.
 const RECORD_REACH: f64 = 3.0;
 
-/// The distance of a vertex from the facing side of a body's sweep (its side line between
-/// the sweep's ends), from how far it lies `beyond` the nearer end (negative within them) and
+/// The distance of a vertex from the facing side of a body (its side line between the body's
+/// ends), from how far it lies `beyond` the nearer end (negative within them) and
 /// `lateral`ly outside the side line (negative inside), with its gradient. Within the ends
 /// it is the lateral distance; beyond them, the distance from the end of the side (or, for a
 /// vertex in line with the body, `beyond + lateral`), so that it is continuous everywhere.
@@ -317,29 +462,40 @@ mod tests {
     use super::*;
     use crate::model::State;
     use crate::ocp::corridor::reach_along;
+    use crate::ocp::{ObstacleModel, Problem};
 
-    /// Every record's gradient against central differences of its value, on the obstacle
-    /// scenario at states that put bodies next to, beyond and inside obstacles (so vertices
-    /// level with a side, beyond its sweep, and corners near and inside the polygons).
-    #[test]
-    fn gradients_match_finite_differences() {
-        let pb = crate::ocp::Problem {
-            obstacle_model: crate::ocp::ObstacleModel::Exact,
+    /// The obstacle scenario under the exact obstacle model, and its corridor.
+    fn exact_obstacles() -> (Problem, Corridor) {
+        let pb = Problem {
+            obstacle_model: ObstacleModel::Exact,
             ..crate::scenario::builtin("paper-obstacles")
                 .unwrap()
                 .problem()
                 .unwrap()
         };
         let corridor = Corridor::new(&pb);
+        (pb, corridor)
+    }
+
+    fn clearances<'a>(pb: &'a Problem, corridor: &'a Corridor) -> Clearances<'a> {
+        Clearances {
+            vehicle: &pb.vehicle,
+            corridor,
+            reach: reach_along(&pb.vehicle),
+        }
+    }
+
+    /// Every record's gradient against central differences of its value, on the obstacle
+    /// scenario at states that put bodies next to, beyond and inside obstacles (so vertices
+    /// level with a side, beyond its ends, and corners near and inside the polygons).
+    #[test]
+    fn gradients_match_finite_differences() {
+        let (pb, corridor) = exact_obstacles();
         let line = &pb.road.line;
-        let reach = reach_along(&pb.vehicle);
-        let sweep = 0.3;
-        let no_sweep_change = [0.0; MAX_NZ];
+        let cl = clearances(&pb, &corridor);
         let records_at = |s: f64, z: &State, out: &mut Vec<ClearanceRecord>| {
             out.clear();
-            let fr = VehicleFrame::new(line, &pb.vehicle, s, z);
-            let sw = (sweep, &no_sweep_change);
-            records(&pb.vehicle, &corridor, reach, sw, &fr, 0, out);
+            cl.records(&VehicleFrame::new(line, &pb.vehicle, s, z), 0, out);
         };
         let (mut base, mut plus, mut minus) = (Vec::new(), Vec::new(), Vec::new());
         let mut checked = 0;
@@ -380,6 +536,66 @@ mod tests {
             }
         }
         assert!(checked > 100, "only {checked} comparisons");
+    }
+
+    /// Each chord record against the distance from its corner to the vertex's true path
+    /// relative to the body between the two poses (200 poses of the model's own rollout, the
+    /// vertex put into each body frame here), on the obstacle scenario with the bodies
+    /// driving past the obstacles' vertices: equal to within the chord's sagitta.
+    #[test]
+    fn chords_follow_the_vertex_path_between_poses() {
+        let (pb, corridor) = exact_obstacles();
+        let (line, v) = (&pb.road.line, &pb.vehicle);
+        let model = pb.model();
+        let nz = model.nz();
+        let cl = clearances(&pb, &corridor);
+        let identity = identity_step(nz);
+        let (step, fine) = (0.1, 200);
+        let mut out = Vec::new();
+        let mut checked = 0;
+        for s in (300..1200).map(|k| 0.1 * k as f64) {
+            for (ey, epsi, beta, kappa) in [(0.0, 0.0, 0.0, 0.05), (1.5, 0.1, -0.2, -0.08)] {
+                let z = crate::model::state(&[ey, epsi, beta]);
+                let fa = VehicleFrame::new(line, v, s, &z);
+                let (zb, jb) = model.step_jac(line, s, step, &z, kappa);
+                let fb = VehicleFrame::new(line, v, s + step, &zb);
+                out.clear();
+                cl.chords((&fa, &identity), (&fb, &jb), nz, (0, 0), &mut out);
+                for r in &out {
+                    let pair = ((r.key - CHORD_KEYS) / 2) as usize;
+                    let (vertex, body) =
+                        (&corridor.vertices[pair / MAX_UNITS], Body(pair % MAX_UNITS));
+                    let (rear, front) = v.body_extent(body);
+                    let corner_along = if (r.key - CHORD_KEYS).is_multiple_of(2) {
+                        rear
+                    } else {
+                        front
+                    };
+                    let corner_across = vertex.side.facing_sign() * 0.5 * v.body_width(body);
+                    // The vertex's path in the body's frame, and its distance from the corner.
+                    let nearest = (0..=fine)
+                        .map(|j| {
+                            let h = step * j as f64 / fine as f64;
+                            let zt = model.step_jac(line, s, h, &z, kappa).0;
+                            let pose = VehicleFrame::new(line, v, s + h, &zt).poses[body.0];
+                            let (dx, dy) = (vertex.xy[0] - pose.x, vertex.xy[1] - pose.y);
+                            let (sin, cos) = pose.theta.sin_cos();
+                            let along = dx * cos + dy * sin;
+                            let across = -dx * sin + dy * cos;
+                            (along - corner_along).hypot(across - corner_across)
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    let chord = corridor.margin() - r.value;
+                    assert!(
+                        (chord.abs() - nearest).abs() <= 3e-4,
+                        "s {s} key {:#x}: chord {chord} m, path {nearest} m",
+                        r.key
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 20, "only {checked} chord records");
     }
 
     /// The signed distance to a square, inside and outside, with its direction.

@@ -26,6 +26,16 @@ pub enum Side {
 }
 
 impl Side {
+    /// `+1` or `-1`: the sign that turns a point's offset to the left of a body's axis into
+    /// its offset towards the side of the body that faces an obstacle on this side of the
+    /// path (the vehicle's right side for an obstacle passed on its left).
+    pub(crate) fn facing_sign(self) -> f64 {
+        match self {
+            Side::Left => -1.0,
+            Side::Right => 1.0,
+        }
+    }
+
     /// Name used in files.
     pub fn name(self) -> &'static str {
         match self {

@@ -108,17 +108,14 @@ pub struct Evaluator<'a> {
     middle_axles: Vec<Body>,
     /// How far behind and ahead of a sample an obstacle vertex can meet a body, m.
     vertex_reach: (f64, f64),
-    /// [`clearance::sweep_factor`] of the problem.
-    sweep_factor: f64,
     /// Poses per interval with clearance records: the sample and `poses - 1` between it and
     /// the next (see [`POSE_SPACING`]).
     poses: usize,
 }
 
-/// Longest distance between two poses with clearance records, m. A vertex can come level
-/// with a body's side between two poses, so each side's records reach beyond its ends by the
-/// motion from one pose to the next; poses between the samples shorten that reach where the
-/// samples are far apart, and with it the room it takes from the plan.
+/// Longest distance between two poses with clearance records, m. Between two poses the
+/// chord records follow an obstacle vertex's path relative to a body to within its sagitta,
+/// which grows with the square of this.
 const POSE_SPACING: f64 = 0.1;
 
 /// A long side of a body: consecutive body points from its rear corner to its front corner.
@@ -172,7 +169,6 @@ impl<'a> Evaluator<'a> {
             skip_distance: None,
             kappa_max: problem.road.line.max_abs_kappa(),
             vertex_reach: reach_along(&problem.vehicle),
-            sweep_factor: clearance::sweep_factor(&problem.vehicle, problem.margin),
             poses: poses_per_interval(problem.ds),
         }
     }
@@ -267,7 +263,9 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The clearance records of sample `i` (frame `fr`, state `z`) and of the poses after it
-    /// with `kappa` held, appended to `out` (see [`Evaluator::clearance_records`]).
+    /// with `kappa` held, with the chord records between each pose and the next (the last
+    /// one's next being sample `i + 1`), appended to `out` in key order (see
+    /// [`Evaluator::clearance_records`]).
     fn stage_records(
         &self,
         fr: &VehicleFrame,
@@ -277,59 +275,37 @@ impl<'a> Evaluator<'a> {
         out: &mut Vec<ClearanceRecord>,
     ) {
         let pb = self.problem;
+        let stage = i - 1;
+        let cl = clearance::Clearances {
+            vehicle: &pb.vehicle,
+            corridor: &self.corridor,
+            reach: self.vertex_reach,
+        };
         let first = out.len();
-        self.pose_records(fr, z, i - 1, out);
+        cl.records(fr, stage, out);
         if i == pb.n || out.len() == first {
             return;
         }
         let line = &pb.road.line;
         let nz = self.model.nz();
-        for k in 1..self.poses {
+        let mut prev = (*fr, clearance::identity_step(nz));
+        for k in 1..=self.poses {
             let h = pb.ds * k as f64 / self.poses as f64;
             let (zt, jac) = self.model.step_jac(line, fr.s, h, z, kappa);
             let frt = VehicleFrame::new(line, &pb.vehicle, fr.s + h, &zt);
-            let start = out.len();
-            self.pose_records(&frt, &zt, i - 1, out);
-            for r in &mut out[start..] {
-                let g = r.grad;
-                r.key += clearance::pose_key(k);
-                r.grad = [0.0; MAX_NZ];
-                for (row, gr) in jac.iter().zip(&g).take(nz) {
-                    for c in 0..nz {
-                        r.grad[c] += gr * row[c];
-                    }
-                    r.grad_u += gr * row[nz];
-                }
+            let key = clearance::pose_key(k - 1);
+            cl.chords((&prev.0, &prev.1), (&frt, &jac), nz, (stage, key), out);
+            if k == self.poses {
+                break;
             }
+            let start = out.len();
+            cl.records(&frt, stage, out);
+            for r in &mut out[start..] {
+                r.key += clearance::pose_key(k);
+                (r.grad, r.grad_u) = clearance::chain(&r.grad, &jac, nz);
+            }
+            prev = (frt, jac);
         }
-    }
-
-    /// Appends the clearance records of one pose (frame `fr`, state `z`) with stage `stage`,
-    /// gradients with respect to `z`.
-    fn pose_records(
-        &self,
-        fr: &VehicleFrame,
-        z: &State,
-        stage: usize,
-        out: &mut Vec<ClearanceRecord>,
-    ) {
-        let pb = self.problem;
-        // Unit 1's rear axle drives (1 - kappa e_y) / cos(e_psi) per metre of road.
-        let step = pb.ds / self.poses as f64;
-        let (kappa, (sin, cos)) = (fr.road_kappa, z[1].sin_cos());
-        let sweep = self.sweep_factor * step * (1.0 - kappa * z[0]) / cos;
-        let mut d_sweep = [0.0; MAX_NZ];
-        d_sweep[0] = -self.sweep_factor * step * kappa / cos;
-        d_sweep[1] = sweep * sin / cos;
-        clearance::records(
-            &pb.vehicle,
-            &self.corridor,
-            self.vertex_reach,
-            (sweep, &d_sweep),
-            fr,
-            stage,
-            out,
-        );
     }
 
     /// Units whose axle offsets enter j4 besides unit 1 and the last unit.
@@ -568,8 +544,9 @@ mod tests {
     use super::*;
     use crate::ocp::{find_clearance, ObstacleModel};
 
-    /// The records of the poses between two samples against central differences in the
-    /// sample's state and in the curvature held after it, at states that put bodies next to
+    /// The records of the poses between two samples, and the chord records between poses,
+    /// against central differences in the sample's state and in the curvature held after it,
+    /// at states that put bodies next to
     /// and inside the obstacles of the obstacle scenario.
     #[test]
     fn records_between_samples_match_finite_differences() {
@@ -598,8 +575,9 @@ mod tests {
             std::mem::take(&mut ev.clearances)
         };
         let h = 1e-6;
-        let mut checked = 0;
-        for s in [40.0, 55.0, 62.0, 80.0, 95.0, 110.0] {
+        let (mut checked, mut chords) = (0, 0);
+        // Every 0.7 m, so that vertices come past the bodies' ends (chord records).
+        for s in (0..110).map(|k| 38.0 + 0.7 * k as f64) {
             let i = ((s - pb.s0) / pb.ds).round() as usize;
             for (ey, epsi, beta, kappa) in [
                 (0.0, 0.0, 0.0, 0.06),
@@ -622,7 +600,10 @@ mod tests {
                     nudge(&mut ev, -2.0 * h);
                     let minus = records(&mut ev, i);
                     nudge(&mut ev, h);
-                    for r in base.iter().filter(|r| r.key >= clearance::pose_key(1)) {
+                    let between = |r: &&ClearanceRecord| {
+                        r.key >= clearance::pose_key(1) || r.key >= clearance::CHORD_KEYS
+                    };
+                    for r in base.iter().filter(between) {
                         let (Some(p), Some(m)) = (
                             find_clearance(&plus, r.stage, r.key),
                             find_clearance(&minus, r.stage, r.key),
@@ -645,10 +626,13 @@ mod tests {
                             r.key
                         );
                         checked += 1;
+                        chords +=
+                            usize::from(r.key % clearance::pose_key(1) >= clearance::CHORD_KEYS);
                     }
                 }
             }
         }
         assert!(checked > 100, "only {checked} comparisons");
+        assert!(chords > 10, "only {chords} comparisons of chord records");
     }
 }

@@ -13,7 +13,7 @@ pub use builder::{
     ProblemBuilder, MAX_BODY_POINT_SAMPLES, MAX_HEADING_ERROR, MAX_JOINT_ANGLE, MAX_SAMPLES,
 };
 pub(crate) use clearance::find as find_clearance;
-pub use clearance::{ClearanceRecord, CORNER_KEYS};
+pub use clearance::{ClearanceRecord, CHORD_KEYS, CORNER_KEYS};
 pub use corridor::{Bounds, Corridor, ObstacleInfo, ObstacleModel, Side};
 pub use evaluate::{Evaluation, Evaluator, PointRecord, SideRange};
 pub use reach::MAX_OBSTACLE_DISTANCE;
