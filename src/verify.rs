@@ -1126,6 +1126,7 @@ impl<'a> Ctx<'a> {
         }
         for (j, seg) in stretches.iter().enumerate() {
             for body in self.vehicle.bodies() {
+                let speed = self.speed(body, seg.kappa);
                 for c in 2..nc {
                     let search = DipSearch {
                         ctx: self,
@@ -1133,7 +1134,7 @@ impl<'a> Ctx<'a> {
                         j,
                         body,
                         c,
-                        speed: self.speed(body, seg.kappa),
+                        speed,
                     };
                     let Some((v, l)) = search.run(rows, best[c]) else {
                         continue;

@@ -41,7 +41,7 @@
 //! `(a, b)` (fixed on the ground), `da = -t . dP/dz` and `db = -n . dP/dz`, where `P` is the
 //! body point at `(a, b)` and `t`, `n` the body's axis and left normal.
 
-use super::corridor::{Corridor, ObstacleShape};
+use super::corridor::{Corridor, ObstacleShape, ObstacleVertex};
 use crate::body::{BodyPoint, Gradient, VehicleFrame};
 use crate::model::{StepJacobian, MAX_NZ};
 use crate::vehicle::{Body, Vehicle, MAX_UNITS};
@@ -206,6 +206,21 @@ fn signed_distance(polygon: &[[f64; 2]], q: [f64; 2]) -> Option<(f64, [f64; 2])>
     Some((sign * d, away))
 }
 
+/// The corridor's obstacle vertices (with their indices) whose foot lies in `[lo, hi]`.
+fn vertices_between(
+    corridor: &Corridor,
+    lo: f64,
+    hi: f64,
+) -> impl Iterator<Item = (usize, &ObstacleVertex)> {
+    let first = corridor.vertices.partition_point(|v| v.s < lo);
+    corridor
+        .vertices
+        .iter()
+        .enumerate()
+        .skip(first)
+        .take_while(move |(_, v)| v.s <= hi)
+}
+
 /// The records of one pose with frame `fr` and stage `stage`: every vertex of the corridor's
 /// obstacles (ordered by `s`) whose foot lies within `(behind, ahead)` of the pose, against
 /// every body within [`RECORD_REACH`] of its extent along its axis, appended to `out` in key
@@ -218,12 +233,8 @@ fn vertex_records(
     stage: usize,
     out: &mut Vec<ClearanceRecord>,
 ) {
-    let (vertices, margin) = (&corridor.vertices, corridor.margin());
-    let first = vertices.partition_point(|v| v.s < fr.s - behind);
-    for (k, v) in vertices.iter().enumerate().skip(first) {
-        if v.s > fr.s + ahead {
-            break;
-        }
+    let margin = corridor.margin();
+    for (k, v) in vertices_between(corridor, fr.s - behind, fr.s + ahead) {
         for body in vehicle.bodies() {
             let (along, across) = body_coordinates(fr, v.xy, body);
             let (rear, front) = vehicle.body_extent(body);
@@ -342,12 +353,8 @@ fn chord_records(
     (stage, key): (usize, u64),
     out: &mut Vec<ClearanceRecord>,
 ) {
-    let (vertices, margin) = (&corridor.vertices, corridor.margin());
-    let first = vertices.partition_point(|v| v.s < fa.s - behind);
-    for (k, v) in vertices.iter().enumerate().skip(first) {
-        if v.s > fb.s + ahead {
-            break;
-        }
+    let margin = corridor.margin();
+    for (k, v) in vertices_between(corridor, fa.s - behind, fb.s + ahead) {
         let out_sign = v.side.facing_sign();
         for body in vehicle.bodies() {
             let width = vehicle.body_width(body);
@@ -364,6 +371,8 @@ fn chord_records(
                 continue;
             }
             let (rear, front) = vehicle.body_extent(body);
+            let len = len2.sqrt();
+            let sign = if d[0] <= 0.0 { -1.0 } else { 1.0 };
             let mut places: Option<[(Gradient, f64); 4]> = None;
             for (end, uc) in [rear, front].into_iter().enumerate() {
                 let e = [ua - uc, wa];
@@ -371,8 +380,6 @@ fn chord_records(
                 if t <= 0.0 || t >= 1.0 {
                     continue;
                 }
-                let len = len2.sqrt();
-                let sign = if d[0] <= 0.0 { -1.0 } else { 1.0 };
                 let f = d[0] * e[1] - d[1] * e[0];
                 let sigma = sign * f / len;
                 // Partial derivatives of sigma in (u_a, w_a, u_b, w_b).
