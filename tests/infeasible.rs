@@ -250,3 +250,27 @@ fn allow_violation_writes_a_marked_plan_and_fails() {
     assert_eq!(code, 1, "{out}");
     assert!(out.contains("FAIL: road_"), "{out}");
 }
+
+/// The infeasible verdict may come early (a QP step inside the trust region that predicts
+/// almost no reduction of the merit): where it stops must already be the least violation,
+/// so SQP iterations continued from the verdict's plan lower its largest violation by less
+/// than 2 %.
+#[test]
+fn continuing_after_the_infeasible_verdict_lowers_no_violation() {
+    use tractrix::qp::RiccatiBackend;
+    use tractrix::sqp::{self, Status};
+    for name in ["narrow-curve", "blocked-road", "tight-curve"] {
+        let pb = builtin(name).unwrap().problem().unwrap();
+        let st = Settings::default();
+        let first = sqp::solve(&pb, &st, &mut RiccatiBackend::default());
+        assert_eq!(first.status, Status::Infeasible, "{name}");
+        let t0 = std::time::Instant::now();
+        let more = sqp::solve_from(&pb, &st, &mut RiccatiBackend::default(), first.kappas, t0);
+        assert!(
+            more.violation_max >= 0.98 * first.violation_max,
+            "{name}: {} after the verdict, {} when continued",
+            first.violation_max,
+            more.violation_max
+        );
+    }
+}

@@ -233,6 +233,16 @@ const STALL_PROGRESS: f64 = 0.95;
 /// See [`STALL_ITERATIONS`], m.
 const STALL_VIOLATION: f64 = 1e-2;
 
+/// An infeasible iterate whose QP step lies inside the trust region (below
+/// [`INTERIOR_STEP`] of its radius) and predicts a reduction of the exact-penalty merit below
+/// this fraction of the merit is declared infeasible at once: the linearisation, free to move
+/// further, finds no way to reduce the violation, which is the stall [`STALL_ITERATIONS`]
+/// would only confirm after several more of the hardest QPs.
+const STATIONARY_REDUCTION: f64 = 1e-3;
+
+/// See [`STATIONARY_REDUCTION`].
+const INTERIOR_STEP: f64 = 0.9;
+
 /// A feasible iterate's penalty weight is lowered to this many times the largest multiplier
 /// when it is more than this many times its target (see [`Sqp::settle_penalty`]).
 const PENALTY_OVER_MULTIPLIER: f64 = 4.0;
@@ -506,7 +516,8 @@ impl<'a> Sqp<'a> {
     /// Whether the QP's step says the iteration is over: a negligible predicted reduction at
     /// a feasible iterate (optimal), or at an infeasible one whose violation a larger weight
     /// would not reduce (infeasible: a stationary point of the exact-penalty merit, the least
-    /// violation this start reaches); or a violation that has stopped decreasing.
+    /// violation this start reaches); or a violation that has stopped decreasing, or whose
+    /// linearisation, inside the trust region, predicts almost no decrease.
     fn converged(
         &mut self,
         it: usize,
@@ -531,7 +542,10 @@ impl<'a> Sqp<'a> {
             } else {
                 None
             }
-        } else if stalled && self.ev.violation_max > STALL_VIOLATION && mu_next == self.mu {
+        } else if self.ev.violation_max > STALL_VIOLATION
+            && mu_next == self.mu
+            && (stalled || self.linearly_stationary(pred, merit0))
+        {
             // Waiting for the trust region to collapse would only cost more QPs.
             Some(Status::Infeasible)
         } else {
@@ -551,6 +565,13 @@ impl<'a> Sqp<'a> {
             ));
         }
         status
+    }
+
+    /// Whether the QP's step, inside the trust region, predicts a reduction below
+    /// [`STATIONARY_REDUCTION`] of the merit `merit0`.
+    fn linearly_stationary(&self, pred: f64, merit0: f64) -> bool {
+        self.ws.step_kappa_max() < INTERIOR_STEP * self.delta
+            && pred < STATIONARY_REDUCTION * merit0.abs()
     }
 
     /// Records the violations of this iteration; true when neither has fallen by the factor
