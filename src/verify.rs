@@ -1061,6 +1061,32 @@ impl<'a> Ctx<'a> {
     /// the same search refines the sampled minimum. Obstacles are then searched between
     /// every two rows ([`DipSearch`]), whatever their rows' values.
     fn min_clearance(&self, rep: &mut CheckReport, stretches: &[Stretch], rows: &[Vec<Vec<f64>>]) {
+        let nc = self.n_constraints();
+        let mut low = Lowest {
+            best: vec![f64::INFINITY; nc],
+            overall: f64::INFINITY,
+            at: None,
+        };
+        for r in rows {
+            for bi in 0..self.vehicle.units() {
+                for c in 0..nc {
+                    low.best[c] = low.best[c].min(r[bi][c]);
+                }
+            }
+        }
+        self.refine_near_rows(stretches, rows, &mut low);
+        self.search_obstacle_dips(stretches, rows, &mut low);
+        rep.min_clearance_at = low.at.and_then(|w| self.clearance_point(stretches, w));
+        let best = &low.best;
+        rep.min_clearance_road = best[0].min(best[1]);
+        rep.min_clearance_obstacle = best[2..].iter().cloned().fold(f64::INFINITY, f64::min);
+        rep.min_clearance = rep.min_clearance_road.min(rep.min_clearance_obstacle);
+    }
+
+    /// The sampled local minima of each (body, constraint) pair within [`REFINE_WINDOW`] of
+    /// the smallest row value, refined from the lowest up while they can still beat the
+    /// refined minimum.
+    fn refine_near_rows(&self, stretches: &[Stretch], rows: &[Vec<Vec<f64>>], low: &mut Lowest) {
         let units = self.vehicle.units();
         let nc = self.n_constraints();
         let smallest = rows
@@ -1068,16 +1094,6 @@ impl<'a> Ctx<'a> {
             .flat_map(|r| r.iter().flatten())
             .cloned()
             .fold(f64::INFINITY, f64::min);
-        let mut best = vec![f64::INFINITY; nc];
-        for r in rows {
-            for bi in 0..units {
-                for c in 0..nc {
-                    best[c] = best[c].min(r[bi][c]);
-                }
-            }
-        }
-        // Candidates: sampled local minima of each (body, constraint) pair near the smallest,
-        // refined from the lowest up while they can still beat the refined minimum.
         let mut candidates: Vec<(f64, usize, usize, usize)> = Vec::new();
         for bi in 0..units {
             for c in 0..nc {
@@ -1090,11 +1106,8 @@ impl<'a> Ctx<'a> {
             }
         }
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut overall = f64::INFINITY;
-        // Where the smallest refined value is.
-        let mut at: Option<Where> = None;
         for (v_row, bi, c, i) in candidates {
-            if v_row > overall.min(smallest) + REFINE_WINDOW {
+            if v_row > low.overall.min(smallest) + REFINE_WINDOW {
                 break;
             }
             let body = Body(bi);
@@ -1112,22 +1125,30 @@ impl<'a> Ctx<'a> {
                     }
                 }
             }
-            best[c] = best[c].min(here.0);
-            if here.0 < overall {
-                overall = here.0;
-                at = Some(Where {
+            low.note(
+                here.0,
+                Where {
                     stretch: here.1,
                     l: here.2,
                     body: bi,
                     constraint: c,
                     focus,
-                });
-            }
+                },
+            );
         }
+    }
+
+    /// Every stretch between two rows searched for obstacle dips ([`DipSearch`]).
+    fn search_obstacle_dips(
+        &self,
+        stretches: &[Stretch],
+        rows: &[Vec<Vec<f64>>],
+        low: &mut Lowest,
+    ) {
         for (j, seg) in stretches.iter().enumerate() {
             for body in self.vehicle.bodies() {
                 let speed = self.speed(body, seg.kappa);
-                for c in 2..nc {
+                for c in 2..self.n_constraints() {
                     let search = DipSearch {
                         ctx: self,
                         stretches,
@@ -1136,46 +1157,41 @@ impl<'a> Ctx<'a> {
                         c,
                         speed,
                     };
-                    let Some((v, l)) = search.run(rows, best[c]) else {
-                        continue;
-                    };
-                    best[c] = v;
-                    if v < overall {
-                        overall = v;
-                        at = Some(Where {
+                    if let Some((v, l)) = search.run(rows, low.best[c]) {
+                        let w = Where {
                             stretch: j,
                             l,
                             body: body.0,
                             constraint: c,
                             focus: None,
-                        });
+                        };
+                        low.note(v, w);
                     }
                 }
             }
         }
-        rep.min_clearance_at = at.and_then(|w| {
-            let (j, l, bi, c, focus) = (w.stretch, w.l, w.body, w.constraint, w.focus);
-            let (value, _, point) = self.exact_clearance(stretches, j, l, Body(bi), c, focus);
-            let s = stretches
-                .get(j)
-                .map_or(f64::NAN, |g| g.s0 + g.ds * l / g.l_total.max(1e-12));
-            let s = if s.is_nan() {
-                stretches.last().map_or(0.0, |g| g.s0 + g.ds)
-            } else {
-                s
-            };
-            point.map(|p| ClearancePoint {
-                s,
-                x: p[0],
-                y: p[1],
-                body: self.vehicle.unit_name(Body(bi)).into(),
-                constraint: self.constraint_name(c),
-                clearance: value,
-            })
-        });
-        rep.min_clearance_road = best[0].min(best[1]);
-        rep.min_clearance_obstacle = best[2..].iter().cloned().fold(f64::INFINITY, f64::min);
-        rep.min_clearance = rep.min_clearance_road.min(rep.min_clearance_obstacle);
+    }
+
+    /// The point of the smallest clearance `w`, for the report.
+    fn clearance_point(&self, stretches: &[Stretch], w: Where) -> Option<ClearancePoint> {
+        let (j, l, bi, c, focus) = (w.stretch, w.l, w.body, w.constraint, w.focus);
+        let (value, _, point) = self.exact_clearance(stretches, j, l, Body(bi), c, focus);
+        let s = stretches
+            .get(j)
+            .map_or(f64::NAN, |g| g.s0 + g.ds * l / g.l_total.max(1e-12));
+        let s = if s.is_nan() {
+            stretches.last().map_or(0.0, |g| g.s0 + g.ds)
+        } else {
+            s
+        };
+        point.map(|p| ClearancePoint {
+            s,
+            x: p[0],
+            y: p[1],
+            body: self.vehicle.unit_name(Body(bi)).into(),
+            constraint: self.constraint_name(c),
+            clearance: value,
+        })
     }
 
     /// Clearance of `body` to constraint `c` after driving `l` into stretch `j` (the last
@@ -1432,6 +1448,25 @@ struct Where {
     body: usize,
     constraint: usize,
     focus: Option<(usize, f64)>,
+}
+
+/// The smallest clearances found so far: per constraint, and over all with where it is.
+struct Lowest {
+    best: Vec<f64>,
+    overall: f64,
+    at: Option<Where>,
+}
+
+impl Lowest {
+    /// Records a refined clearance `v` at `w`.
+    fn note(&mut self, v: f64, w: Where) {
+        let c = w.constraint;
+        self.best[c] = self.best[c].min(v);
+        if v < self.overall {
+            self.overall = v;
+            self.at = Some(w);
+        }
+    }
 }
 
 /// The smallest distance of one body from one obstacle over one stretch between two rows,
