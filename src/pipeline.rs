@@ -5,7 +5,7 @@ use crate::ocp::{Corridor, Evaluation, Evaluator, ObstacleInfo, Problem};
 use crate::plan::Plan;
 use crate::qp::{QpBackend, QpChoice};
 use crate::sqp::{self, Observer, Settings, Solution, Start, Status, Workspace};
-use crate::verify::{self, CheckReport};
+use crate::verify::{self, CheckReport, CheckScope};
 use crate::{metrics, metrics::Metrics};
 use serde::Serialize;
 use std::time::Instant;
@@ -214,36 +214,57 @@ pub fn run_in(
     start: Start,
     observer: Observer<'_>,
 ) -> Outcome {
-    check_in(problem, settings, backend, work, start, observer).measured(problem)
+    check_in(problem, settings, backend, work, start, None, observer).measured(problem)
 }
 
-/// [`run_in`] without the metrics: the plan, checked independently and diagnosed, as an
-/// on-board replan needs it (the swept areas cost as much as the check).
+/// `settings` whose SQP leaves time for the independent check of the plan up to the station
+/// `check_until_s` (the whole plan when `None`) before the deadline (DESIGN "Bounded time":
+/// the planner returns by then, check included). The whole check costs about
+/// CHECK_EVALUATIONS of the SQP's own evaluations (5-10 on a junction and on a 1154 m map
+/// route); a check of the first metres costs that share of it, and at least two evaluations
+/// (the plan's rows are built for every sample, and one evaluation left too little margin
+/// for its variation: 5 ms drive cycles overran their deadline).
+pub fn reserving_the_check(
+    problem: &Problem,
+    settings: &Settings,
+    check_until_s: Option<f64>,
+) -> Settings {
+    let length = problem.s(problem.n) - problem.s0;
+    let share = check_until_s.map_or(1.0, |u| ((u - problem.s0) / length).clamp(0.0, 1.0));
+    Settings {
+        reserve_evaluations: settings
+            .reserve_evaluations
+            .max((CHECK_EVALUATIONS * share).max(2.0)),
+        ..settings.clone()
+    }
+}
+
+/// [`run_in`] without the metrics: the plan, checked independently (up to the station
+/// `check_until_s` when given, see [`CheckScope::until`]) and diagnosed, as an on-board
+/// replan needs it (the swept areas cost as much as the check).
 pub fn check_in(
     problem: &Problem,
     settings: &Settings,
     backend: &mut dyn QpBackend,
     work: &mut Workspace,
     start: Start,
+    check_until_s: Option<f64>,
     observer: Observer<'_>,
 ) -> Checked {
     let started = Instant::now();
     // A check that still runs at the run's deadline is cut short: the plan is not verified.
     let deadline = settings.deadline(started);
-    // The deadline covers the independent check too (DESIGN "Bounded time": the planner
-    // returns by then): the SQP stops early enough to leave it the time of about
-    // CHECK_EVALUATIONS of its own evaluations (the check costs 5-10 on a junction and on a
-    // 1154 m map route).
-    let sqp_settings = Settings {
-        reserve_evaluations: settings.reserve_evaluations.max(CHECK_EVALUATIONS),
-        ..settings.clone()
-    };
+    let sqp_settings = reserving_the_check(problem, settings, check_until_s);
     let settings = &sqp_settings;
     let solution = sqp::solve_in(problem, settings, backend, work, start, started, observer);
     let (solution, resolved) = resolve_undecided(
         problem, settings, backend, work, solution, started, observer,
     );
-    let mut checked = check_until(problem, solution, deadline);
+    let scope = CheckScope {
+        until: check_until_s,
+        deadline,
+    };
+    let mut checked = check_scoped(problem, solution, scope);
     checked.elastic_resolve = resolved;
     checked
 }
@@ -348,12 +369,13 @@ pub fn finish(problem: &Problem, solution: Solution) -> Outcome {
 /// [`finish`] whose independent check stops at `deadline`: an SQP optimum whose check did
 /// not finish is `time_limit`, not verified.
 pub fn finish_until(problem: &Problem, solution: Solution, deadline: Option<Instant>) -> Outcome {
-    check_until(problem, solution, deadline).measured(problem)
+    check_scoped(problem, solution, CheckScope::until_deadline(deadline)).measured(problem)
 }
 
-/// The plan of an SQP solution, checked independently (the check stops at `deadline`) and
-/// diagnosed when it is not a verified optimum.
-pub fn check_until(problem: &Problem, solution: Solution, deadline: Option<Instant>) -> Checked {
+/// The plan of an SQP solution, checked independently over `scope` (up to a station, until
+/// a deadline) and diagnosed when it is not a verified optimum.
+pub fn check_scoped(problem: &Problem, solution: Solution, scope: CheckScope) -> Checked {
+    let deadline = scope.deadline;
     let started = Instant::now();
     let plan = Plan::new(
         &problem.road.line,
@@ -363,7 +385,7 @@ pub fn check_until(problem: &Problem, solution: Solution, deadline: Option<Insta
         &solution.kappas,
         &solution.states,
     );
-    let check = verify::check_problem_until(problem, &plan, deadline);
+    let check = verify::check_problem_in(problem, &plan, scope);
     let verify_time_s = started.elapsed().as_secs_f64();
     let verified = check.ok;
     let status = match solution.status {

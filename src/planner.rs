@@ -7,8 +7,10 @@
 use crate::error::{short, Error, Result};
 use crate::ocp::{Obstacle, Problem};
 use crate::pipeline::{self, Checked, Outcome};
+use crate::plan::Plan;
 use crate::qp::{QpBackend, QpChoice};
 use crate::sqp::{self, clamp_step, Settings, Start, Workspace};
+use crate::verify::{self, CheckReport, CheckScope};
 use std::time::Instant;
 
 /// How the planner plans.
@@ -27,6 +29,13 @@ pub struct PlannerSettings {
     /// iteration converged, and is verified like every plan: use it when
     /// [`Checked::verified`].
     pub rti: bool,
+    /// Length of a replan's window the independent check proves, m from the window's start:
+    /// the stretch driven before the next replan (a closed loop at a 2 m step needs a few
+    /// metres of a 60 m window; the check of the rest costs as much as the SQP). `None`:
+    /// the whole window. [`Planner::plan`] always checks the whole road. A plan kept for
+    /// longer than this must have its next stretch checked before it is driven
+    /// ([`check_stretch`]).
+    pub verify_ahead: Option<f64>,
 }
 
 impl Default for PlannerSettings {
@@ -36,6 +45,7 @@ impl Default for PlannerSettings {
             qp: QpChoice::default(),
             window: 60.0,
             rti: false,
+            verify_ahead: None,
         }
     }
 }
@@ -51,6 +61,14 @@ impl PlannerSettings {
                     short(self.window)
                 ),
             ));
+        }
+        if let Some(d) = self.verify_ahead {
+            if !d.is_finite() || d <= 0.0 {
+                return Err(Error::invalid(
+                    "settings.verify_ahead",
+                    format!("must be a positive finite distance, got {}", short(d)),
+                ));
+            }
         }
         if let Some(t) = self.sqp.max_time {
             if !t.is_finite() || t <= 0.0 {
@@ -139,7 +157,7 @@ impl Planner {
     pub fn plan(&mut self) -> Outcome {
         let problem = self.problem.clone();
         let settings = self.settings.sqp.clone();
-        self.solve(&problem, Start::Cold, &settings, false)
+        self.solve(&problem, Start::Cold, &settings, false, None)
             .measured(&problem)
     }
 
@@ -181,36 +199,39 @@ impl Planner {
 
     /// Plans the window from station `s` (see [`Planner::window`]), warm-started from the
     /// last plan shifted to `s`; with [`PlannerSettings::rti`] one SQP iteration from it.
-    /// The plan is checked independently (use it when [`Checked::verified`]) but not
-    /// measured: the swept areas cost as much as the check and are not needed on board
+    /// The plan is checked independently (use it when [`Checked::verified`]; over the first
+    /// [`PlannerSettings::verify_ahead`] metres when that is set) but not measured: the
+    /// swept areas cost as much as the check and are not needed on board
     /// ([`Checked::measured`] adds them).
     pub fn replan(&mut self, s: f64, state: &[f64], kappa: f64) -> Result<Checked> {
         let window = self.window(s, state, kappa)?;
         let settings = self.settings.sqp.clone();
+        let until = self.settings.verify_ahead.map(|d| s + d);
         Ok(match &self.last {
             Some(last) => {
                 let shifted = Start::From(shift(last, &window));
-                self.solve(&window, shifted, &settings, self.settings.rti)
+                self.solve(&window, shifted, &settings, self.settings.rti, until)
             }
-            None => self.solve(&window, Start::Cold, &settings, false),
+            None => self.solve(&window, Start::Cold, &settings, false, until),
         })
     }
 
-    /// Solves `problem` in the planner's buffers (one SQP iteration when `rti`) and
-    /// remembers its plan.
+    /// Solves `problem` in the planner's buffers (one SQP iteration when `rti`), checks it
+    /// up to the station `until` and remembers its plan.
     fn solve(
         &mut self,
         problem: &Problem,
         start: Start,
         settings: &Settings,
         rti: bool,
+        until: Option<f64>,
     ) -> Checked {
         let outcome = if rti {
             // One real-time iteration is verified as it is: the elastic re-solve of an
             // undecided run would be a full solve.
             let settings = &Settings {
                 max_iterations: 1,
-                ..settings.clone()
+                ..pipeline::reserving_the_check(problem, settings, until)
             };
             let started = Instant::now();
             let solution = sqp::solve_in(
@@ -222,7 +243,11 @@ impl Planner {
                 started,
                 &mut |_| {},
             );
-            pipeline::check_until(problem, solution, settings.deadline(started))
+            let scope = CheckScope {
+                until,
+                deadline: settings.deadline(started),
+            };
+            pipeline::check_scoped(problem, solution, scope)
         } else {
             pipeline::check_in(
                 problem,
@@ -230,6 +255,7 @@ impl Planner {
                 self.backend.as_mut(),
                 &mut self.work,
                 start,
+                until,
                 &mut |_| {},
             )
         };
@@ -240,6 +266,39 @@ impl Planner {
         outcome
     }
 }
+
+/// The independent check of the stretch `[from, to]` of a plan that was verified only up to
+/// `from` (a replan's [`PlannerSettings::verify_ahead`]): its rows from the last at or
+/// before `from` to the first at or past `to`, against `problem`'s road, vehicle and
+/// obstacles. A closed loop that keeps a plan because its new one is not usable checks the
+/// kept plan's next stretch with it before driving it. `None` when the plan has no rows
+/// over the stretch (it ends before `from`, or the stretch is empty).
+pub fn check_stretch(problem: &Problem, plan: &Plan, from: f64, to: f64) -> Option<CheckReport> {
+    let samples = &plan.samples;
+    let first = samples
+        .iter()
+        .rposition(|r| r.s <= from + STATION_TOLERANCE)?;
+    let last = samples
+        .iter()
+        .position(|r| r.s >= to - STATION_TOLERANCE)
+        .unwrap_or(samples.len() - 1);
+    if last <= first {
+        return None;
+    }
+    let stretch = Plan {
+        ds: plan.ds,
+        samples: samples[first..=last].to_vec(),
+    };
+    Some(verify::check(
+        &problem.road,
+        &problem.vehicle,
+        &problem.obstacles,
+        &stretch,
+    ))
+}
+
+/// Stations closer than this are the same row, m.
+const STATION_TOLERANCE: f64 = 1e-9;
 
 /// The last plan's curvatures at the stations of `window` (held constant on their
 /// intervals), continued past its end by the road's curvature, with the window's fixed first

@@ -177,6 +177,37 @@ pub struct CheckReport {
     /// The check reached its deadline before the end of the plan: what lies beyond the
     /// failure `deadline` is unchecked, and `ok` is false.
     pub unfinished: bool,
+    /// The check covered the plan only up to this station, m (its scope's
+    /// [`CheckScope::until`]: an on-board replan proves the stretch driven before the next
+    /// one); `None`: the whole plan.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub checked_until: Option<f64>,
+}
+
+/// How much of a plan a check covers.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CheckScope {
+    /// Check the motion only from the first row to the first row at or past this station,
+    /// m (the rows' input limits are checked on every row); `None`: to the plan's end.
+    pub until: Option<f64>,
+    /// Stop at this instant: the rest of the plan is reported unchecked
+    /// ([`CheckReport::unfinished`]).
+    pub deadline: Option<std::time::Instant>,
+}
+
+impl CheckScope {
+    /// The whole plan, without a deadline.
+    pub fn whole() -> CheckScope {
+        CheckScope::default()
+    }
+
+    /// The whole plan, until `deadline`.
+    pub fn until_deadline(deadline: Option<std::time::Instant>) -> CheckScope {
+        CheckScope {
+            until: None,
+            deadline,
+        }
+    }
 }
 
 impl CheckReport {
@@ -255,22 +286,20 @@ impl CheckReport {
 /// Checks a plan against everything its problem demands: [`check`], plus the sampling
 /// (`s_0`, `ds`, `N`), the initial state and the fixed first input of the problem.
 pub fn check_problem(problem: &Problem, plan: &Plan) -> CheckReport {
-    check_problem_until(problem, plan, None)
+    check_problem_in(problem, plan, CheckScope::whole())
 }
 
-/// [`check_problem`] that stops at `deadline` (the planner's `max_time`), reporting the rest
-/// of the plan as unchecked ([`CheckReport::unfinished`]).
-pub fn check_problem_until(
-    problem: &Problem,
-    plan: &Plan,
-    deadline: Option<std::time::Instant>,
-) -> CheckReport {
-    let mut rep = check_until(
+/// [`check_problem`] over `scope`: up to a station (the rest of the motion is not checked,
+/// [`CheckReport::checked_until`]) and until a deadline (the planner's `max_time`; the rest
+/// of the plan is then reported unchecked, [`CheckReport::unfinished`]). The sampling and
+/// the initial state are checked in every scope.
+pub fn check_problem_in(problem: &Problem, plan: &Plan, scope: CheckScope) -> CheckReport {
+    let mut rep = check_in(
         &problem.road,
         &problem.vehicle,
         &problem.obstacles,
         plan,
-        deadline,
+        scope,
     );
     let rows = plan.samples.len();
     if rows != problem.n + 1 {
@@ -344,15 +373,15 @@ pub fn check_problem_until(
 
 /// Checks a plan against the road, obstacles and vehicle limits.
 pub fn check(road: &Road, vehicle: &Vehicle, obstacles: &[Obstacle], plan: &Plan) -> CheckReport {
-    check_until(road, vehicle, obstacles, plan, None)
+    check_in(road, vehicle, obstacles, plan, CheckScope::whole())
 }
 
-fn check_until(
+fn check_in(
     road: &Road,
     vehicle: &Vehicle,
     obstacles: &[Obstacle],
     plan: &Plan,
-    deadline: Option<std::time::Instant>,
+    scope: CheckScope,
 ) -> CheckReport {
     let mut rep = CheckReport {
         min_clearance: f64::INFINITY,
@@ -436,7 +465,14 @@ fn check_until(
         }
     }
     for i in 0..samples.len() - 1 {
-        if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        if scope.until.is_some_and(|u| samples[i].s >= u) {
+            rep.checked_until = Some(samples[i].s);
+            break;
+        }
+        if scope
+            .deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
+        {
             rep.fail_detail(
                 "deadline",
                 "vehicle",

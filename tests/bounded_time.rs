@@ -177,6 +177,6 @@ fn a_check_cut_short_by_the_deadline_leaves_the_plan_unverified() {
         .iter()
         .any(|f| f.constraint == "deadline"));
     // Without a deadline the check finishes and passes.
-    let full = verify::check_problem_until(&problem, &o.checked.plan, None);
+    let full = verify::check_problem(&problem, &o.checked.plan);
     assert!(full.ok && !full.unfinished);
 }

@@ -356,6 +356,43 @@ fn obstacles_revealed_late_are_avoided() {
     assert!(cycles.lines().count() > 2);
 }
 
+/// The `verified` column of `cycles.csv`.
+fn verified_column(dir: &Path) -> Vec<String> {
+    let cycles = std::fs::read_to_string(dir.join("cycles.csv")).unwrap();
+    cycles
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(5).unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn proving_the_driven_stretch_drives_what_the_whole_window_check_drives() {
+    let args = ["--builtin", "paper-uturn", "--ds", "0.2"];
+    let stretch = drive_into("stretch", &args);
+    let mut whole_args = args.to_vec();
+    whole_args.extend_from_slice(&["--verify-ahead", "60"]);
+    let whole = drive_into("whole", &whole_args);
+    let read = |dir: &Path| {
+        let t = std::fs::read_to_string(dir.join("driven.csv")).unwrap();
+        read_path_csv(&t, "driven.csv", 2).unwrap()
+    };
+    let (d, i, c) = max_row_difference(&read(&stretch).samples, &read(&whole).samples);
+    assert!(
+        d == 0.0,
+        "the two drives differ by {d:e} at row {i}, column {c}"
+    );
+    // Every window of this wide U-turn is feasible: the whole windows are verified, so are
+    // their first stretches.
+    let (a, b) = (verified_column(&stretch), verified_column(&whole));
+    assert!(b.iter().all(|v| v == "true"), "{b:?}");
+    assert_eq!(a, b);
+    // The default proves the step (2 m) and one interval.
+    let ahead = |dir: &Path| report(dir)["verify_ahead"].as_f64().unwrap();
+    assert!((ahead(&stretch) - 2.2).abs() < 1e-9, "{}", ahead(&stretch));
+    assert_eq!(ahead(&whole), 60.0);
+}
+
 #[test]
 fn bad_drive_input_names_the_flag() {
     let cases: &[(&[&str], &str)] = &[
@@ -369,6 +406,9 @@ fn bad_drive_input_names_the_flag() {
         (&["--noise", "-0.1"], "--noise"),
         (&["--noise", "inf"], "--noise"),
         (&["--reveal", "0"], "--reveal"),
+        (&["--verify-ahead", "1"], "--verify-ahead"),
+        (&["--verify-ahead", "nan"], "--verify-ahead"),
+        (&["--verify-ahead", "-5"], "--verify-ahead"),
         (&["--max-time", "0"], "max_time"),
         (
             &["--mismatch", "trailer_lenght=+0.5"],

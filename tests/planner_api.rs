@@ -6,11 +6,12 @@ use tractrix::body::VehicleFrame;
 use tractrix::model::{self, MAX_NZ};
 use tractrix::ocp::{Objective, Obstacle, Problem};
 use tractrix::pipeline::{self, PlanStatus};
-use tractrix::planner::{Planner, PlannerSettings};
+use tractrix::planner::{check_stretch, Planner, PlannerSettings};
 use tractrix::road::RoadFrame;
 use tractrix::scenario::{builtin, Scenario};
 use tractrix::sqp::Settings;
 use tractrix::vehicle::Preset;
+use tractrix::verify::{self, CheckScope};
 
 fn uturn(ds: f64) -> Problem {
     let mut sc = builtin("paper-uturn").unwrap();
@@ -328,5 +329,118 @@ fn pose_errors_are_named() {
     assert_eq!(
         field(hinted.state_from_pose(1e4, 1e4, &[0.0, 0.0])),
         "pose.position"
+    );
+}
+
+/// A plan that drives straight on: it leaves the U-turn's road where the curve begins.
+fn straight_on(p: &Problem) -> tractrix::plan::Plan {
+    let kappas = vec![0.0; p.n];
+    let states = p.model().rollout(&p.road.line, p.s0, p.ds, &p.z0, &kappas);
+    tractrix::plan::Plan::new(&p.road.line, &p.vehicle, p.s0, p.ds, &kappas, &states)
+}
+
+/// True when `f` is among `of` (same constraint and body; station and amount within 1e-6,
+/// or both amounts infinite or NaN: the plan leaves the road's frame).
+fn listed(f: &verify::Failure, of: &[verify::Failure]) -> bool {
+    of.iter().any(|g| {
+        g.constraint == f.constraint
+            && g.body == f.body
+            && (g.s - f.s).abs() <= 1e-6
+            && (g.amount == f.amount
+                || (g.amount.is_nan() && f.amount.is_nan())
+                || (g.amount - f.amount).abs() <= 1e-6)
+    })
+}
+
+#[test]
+fn a_check_up_to_a_station_finds_what_the_whole_check_finds_before_it() {
+    let p = uturn(0.2);
+    let plan = straight_on(&p);
+    let whole = verify::check_problem(&p, &plan);
+    let first = whole
+        .failures
+        .first()
+        .expect("driving straight leaves the road");
+    for until in [10.0, first.s - 1.0, first.s + 0.5, first.s + 4.0, 1e3] {
+        let scope = CheckScope {
+            until: Some(until),
+            deadline: None,
+        };
+        let part = verify::check_problem_in(&p, &plan, scope);
+        let end = match part.checked_until {
+            Some(end) => {
+                assert!(
+                    end >= until - 1e-9 && end <= until + p.ds + 1e-9,
+                    "until {until}: checked to {end}"
+                );
+                end
+            }
+            None => {
+                assert!(until >= p.s(p.n), "until {until}: checked the whole plan");
+                f64::INFINITY
+            }
+        };
+        for f in &part.failures {
+            assert!(f.s <= end + 1e-9, "until {until}: a failure at s = {}", f.s);
+            assert!(listed(f, &whole.failures), "until {until}: {f:?}");
+        }
+        for f in whole.failures.iter().filter(|f| f.s < end - 1e-6) {
+            assert!(listed(f, &part.failures), "until {until}: missed {f:?}");
+        }
+        assert_eq!(part.ok, first.s > end, "until {until}");
+    }
+}
+
+#[test]
+fn a_stretch_check_finds_what_the_whole_check_finds_on_the_stretch() {
+    let p = uturn(0.2);
+    let plan = straight_on(&p);
+    let whole = verify::check(&p.road, &p.vehicle, &[], &plan);
+    let first = whole.failures.first().unwrap().s;
+    for (from, to) in [
+        (20.0, 22.2),
+        (first - 3.0, first - 0.5),
+        (first - 1.0, first + 1.2),
+        (first + 2.0, first + 4.2),
+    ] {
+        let rep = check_stretch(&p, &plan, from, to).unwrap();
+        let inside = |s: f64| s > from + 1e-6 && s < to - 1e-6;
+        for f in whole.failures.iter().filter(|f| inside(f.s)) {
+            assert!(listed(f, &rep.failures), "[{from}, {to}]: missed {f:?}");
+        }
+        for f in rep.failures.iter().filter(|f| inside(f.s)) {
+            assert!(listed(f, &whole.failures), "[{from}, {to}]: {f:?}");
+        }
+        assert_eq!(rep.ok, !whole.failures.iter().any(|f| inside(f.s)));
+    }
+    assert!(check_stretch(&p, &plan, p.s(p.n) + 1.0, p.s(p.n) + 3.0).is_none());
+}
+
+#[test]
+fn a_replan_proves_its_first_metres_only_when_asked() {
+    let p = uturn(0.2);
+    for (ahead, want) in [(None, None), (Some(3.0), Some(23.0))] {
+        let settings = PlannerSettings {
+            verify_ahead: ahead,
+            ..PlannerSettings::default()
+        };
+        let mut planner = Planner::new(p.clone(), settings).unwrap();
+        let out = planner.replan(20.0, &[0.0, 0.0, 0.0], 0.0).unwrap();
+        assert!(out.is_verified_optimum());
+        match want {
+            None => assert_eq!(out.check.checked_until, None),
+            Some(w) => {
+                let end = out.check.checked_until.unwrap();
+                assert!(end >= w - 1e-9 && end <= w + p.ds + 1e-9, "{end}");
+            }
+        }
+    }
+    let bad = PlannerSettings {
+        verify_ahead: Some(0.0),
+        ..PlannerSettings::default()
+    };
+    assert_eq!(
+        field_of(Planner::new(p, bad).err().unwrap()),
+        "settings.verify_ahead"
     );
 }

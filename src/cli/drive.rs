@@ -47,6 +47,13 @@ pub struct DriveArgs {
     /// Real-time iteration: one SQP iteration per cycle from the shifted solution.
     #[arg(long)]
     pub rti: bool,
+    /// A plan on the move is used when the independent check proves it this many metres
+    /// ahead (default: the stretch the cycle drives, --step and one interval; the window's
+    /// length: the whole window). Longer costs check time and keeps a longer fallback for
+    /// cycles whose new plan is not usable; a kept plan's next stretch is checked before it
+    /// is driven.
+    #[arg(long, allow_negative_numbers = true)]
+    pub verify_ahead: Option<f64>,
     /// Output directory.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
@@ -85,6 +92,7 @@ impl DriveArgs {
             rti: self.rti,
             max_time: self.scenario.max_time,
             mismatch,
+            verify_ahead: self.verify_ahead,
         })
     }
 }

@@ -14,7 +14,14 @@
 //!    applied on `[s_c, s_c + ds]` fixed (it was decided by the previous cycle), warm-started
 //!    from the previous plan; the plan is **used** when the independent check verified it and
 //!    its status is `optimal`, `time_limit` or `max_iterations` (a usable iterate, the
-//!    normal end of an RTI cycle); otherwise the previous used plan is kept;
+//!    normal end of an RTI cycle); otherwise the previous used plan is kept. On the move the
+//!    check proves the plan only `verify_ahead` metres from `s_c` (by default the stretch
+//!    the cycle drives, `step` and one interval; [`PlannerSettings::verify_ahead`]): the
+//!    rest is planned again before it is driven. A kept plan's next stretch is checked
+//!    before it is driven (its time counts as the cycle's check), against the obstacles
+//!    known then, and the drive stops when it fails. A longer `verify_ahead` (up to the
+//!    whole window) costs check time every cycle and buys a longer fallback: a plan proved
+//!    over the whole window carries the vehicle through cycles whose new plans fail;
 //! 4. **drive**: the truth drives the next `step` metres (the rest of the road on the last
 //!    cycle) with the used plan's inputs, each held on its interval of reference arc length.
 //!
@@ -66,6 +73,11 @@ pub struct DriveSettings {
     pub max_time: Option<f64>,
     /// How the truth vehicle differs from the planner's.
     pub mismatch: Mismatch,
+    /// How far ahead a plan on the move must be proved before it is used, m: `None`, the
+    /// stretch the cycle drives (`step` and one interval); more keeps a longer fallback for
+    /// cycles whose new plan is not usable (a value of at least `window`: the whole window).
+    /// See the module documentation.
+    pub verify_ahead: Option<f64>,
 }
 
 impl Default for DriveSettings {
@@ -79,6 +91,7 @@ impl Default for DriveSettings {
             rti: false,
             max_time: None,
             mismatch: Mismatch::default(),
+            verify_ahead: None,
         }
     }
 }
@@ -172,6 +185,18 @@ impl DriveSettings {
                 ));
             }
         }
+        if let Some(d) = self.verify_ahead {
+            if !(d.is_finite() && d >= self.step) {
+                return Err(Error::invalid(
+                    field("verify-ahead"),
+                    format!(
+                        "must be a finite distance of at least the step ({} m), got {}",
+                        short(self.step),
+                        short(d)
+                    ),
+                ));
+            }
+        }
         if let Some(t) = self.max_time {
             if !(t.is_finite() && t > 0.0) {
                 return Err(Error::invalid(
@@ -186,6 +211,14 @@ impl DriveSettings {
     /// Sampling intervals per cycle.
     fn step_intervals(&self, ds: f64) -> usize {
         (self.step / ds).round() as usize
+    }
+
+    /// How far ahead a plan on the move is proved, m: [`DriveSettings::verify_ahead`], at
+    /// least the longest stretch a cycle drives (`step` and one interval: the last cycle
+    /// drives the rest of the road).
+    pub fn proved_ahead(&self, ds: f64) -> f64 {
+        let drives = (self.step_intervals(ds) + 1) as f64 * ds;
+        self.verify_ahead.map_or(drives, |d| d.max(drives))
     }
 }
 
@@ -340,10 +373,19 @@ fn known_at(extents: &[(f64, f64)], s: f64, reveal: Option<f64>, reach: f64) -> 
         .collect()
 }
 
-/// The plan being driven: its first sample index on the road's grid and its inputs.
+/// The plan being driven: its first sample index on the road's grid, its rows and the
+/// station up to which the independent check has proved them.
 struct Used {
     start: usize,
-    kappas: Vec<f64>,
+    plan: Plan,
+    verified_to: f64,
+}
+
+impl Used {
+    /// Intervals the plan has.
+    fn intervals(&self) -> usize {
+        self.plan.samples.len().saturating_sub(1)
+    }
 }
 
 /// Drives the problem's road in closed loop (see the module documentation). Errors are
@@ -398,6 +440,7 @@ impl<'a> Loop<'a> {
         let on_the_move = PlannerSettings {
             window: settings.window,
             rti: settings.rti,
+            verify_ahead: Some(settings.proved_ahead(problem.ds)),
             sqp: crate::sqp::Settings {
                 max_time: settings.max_time,
                 ..Default::default()
@@ -406,6 +449,7 @@ impl<'a> Loop<'a> {
         };
         let start = PlannerSettings {
             rti: false,
+            verify_ahead: None,
             sqp: crate::sqp::Settings::default(),
             ..on_the_move.clone()
         };
@@ -475,7 +519,6 @@ impl<'a> Loop<'a> {
                 .map_err(|e| error = Some(e.to_string()))
                 .ok(),
         };
-        let solve_time_s = started.elapsed().as_secs_f64();
         let usable = outcome.as_ref().is_some_and(|o| {
             o.verified
                 && matches!(
@@ -483,12 +526,18 @@ impl<'a> Loop<'a> {
                     PlanStatus::Optimal | PlanStatus::TimeLimit | PlanStatus::MaxIterations
                 )
         });
-        if let Some(o) = outcome.as_ref().filter(|_| usable) {
-            self.used = Some(Used {
-                start: idx,
-                kappas: o.solution.kappas.clone(),
-            });
+        let mut kept_check_s = 0.0;
+        match outcome.as_ref().filter(|_| usable) {
+            Some(o) => {
+                self.used = Some(Used {
+                    start: idx,
+                    verified_to: o.check.checked_until.unwrap_or(f64::INFINITY),
+                    plan: o.plan.clone(),
+                });
+            }
+            None => kept_check_s = self.prove_kept(idx),
         }
+        let solve_time_s = started.elapsed().as_secs_f64();
         let late = idx > 0 && settings.max_time.is_some_and(|t| solve_time_s > t);
         if idx == 0 {
             self.planner
@@ -502,7 +551,7 @@ impl<'a> Loop<'a> {
             measured_s,
             solve_time_s,
             sqp_time_s: outcome.as_ref().map_or(0.0, |o| o.solution.solve_time_s),
-            check_time_s: outcome.as_ref().map_or(0.0, |o| o.verify_time_s),
+            check_time_s: outcome.as_ref().map_or(0.0, |o| o.verify_time_s) + kept_check_s,
             sqp_iterations: outcome.as_ref().map_or(0, |o| o.solution.iterations),
             status: outcome.as_ref().map(|o| o.status),
             error,
@@ -514,43 +563,74 @@ impl<'a> Loop<'a> {
         Ok(())
     }
 
+    /// Intervals the cycle at sample `idx` drives: one step, or the rest of the road on the
+    /// last cycle (after it fewer than two intervals would be left to plan).
+    fn intervals_from(&self, idx: usize) -> usize {
+        let step = self.settings.step_intervals(self.problem.ds);
+        let remaining = self.problem.n - idx;
+        if remaining <= step + 1 {
+            remaining
+        } else {
+            step
+        }
+    }
+
+    /// Proves the stretch the kept plan drives next (from sample `idx`) when its check did
+    /// not reach that far; a stretch that fails or that the plan does not reach leaves it
+    /// proved only as far as before, and the drive stops there. Returns the time it took, s.
+    fn prove_kept(&mut self, idx: usize) -> f64 {
+        let count = self.intervals_from(idx);
+        let (from, to) = (self.problem.s(idx), self.problem.s(idx + count));
+        let Some(used) = self.used.as_mut() else {
+            return 0.0;
+        };
+        if used.verified_to >= to - 1e-9 {
+            return 0.0;
+        }
+        let started = Instant::now();
+        let known = self.planner.problem();
+        if let Some(rep) = crate::planner::check_stretch(known, &used.plan, from, to) {
+            if rep.ok {
+                used.verified_to = rep.checked_until.unwrap_or(to).max(to);
+            }
+        }
+        started.elapsed().as_secs_f64()
+    }
+
     /// Drives the truth from sample `idx` with the used plan's inputs for one step (the rest
-    /// of the road on the last cycle: after it fewer than two intervals would be left to
-    /// plan). Returns the sample it reached.
+    /// of the road on the last cycle). Returns the sample it reached.
     fn drive_step(&mut self, idx: usize) -> std::result::Result<usize, String> {
         let problem = self.problem;
         let line = &problem.road.line;
         let s = problem.s(idx);
-        let step = self.settings.step_intervals(problem.ds);
-        let remaining = problem.n - idx;
-        let count = if remaining <= step + 1 {
-            remaining
-        } else {
-            step
-        };
+        let count = self.intervals_from(idx);
         let Some(plan) = self.used.as_ref() else {
             return Err(format!("s = {s:.2} m: no usable plan yet"));
         };
         let offset = idx - plan.start;
-        if plan.kappas.len() < offset + count {
+        if plan.intervals() < offset + count {
             return Err(format!(
                 "s = {s:.2} m: the last usable plan (from s = {:.2} m) ends before the next cycle",
                 problem.s(plan.start)
             ));
         }
+        if plan.verified_to < problem.s(idx + count) - 1e-9 {
+            return Err(format!(
+                "s = {s:.2} m: the last usable plan (from s = {:.2} m) fails the independent check on its next stretch (proved up to s = {:.2} m)",
+                problem.s(plan.start),
+                plan.verified_to
+            ));
+        }
         for i in 0..count {
-            let k = plan.kappas[offset + i];
+            let k = plan.plan.samples[offset + i].kappa;
             self.rows
                 .push(self.truth.sample(line, problem.s(idx + i), k));
             self.truth
                 .drive_to(line, k, problem.s(idx + i + 1))
                 .map_err(|e| e.to_string())?;
         }
-        self.kappa = plan
-            .kappas
-            .get(offset + count)
-            .copied()
-            .unwrap_or(plan.kappas[offset + count - 1]);
+        // The last row repeats the last input.
+        self.kappa = plan.plan.samples[offset + count].kappa;
         Ok(idx + count)
     }
 
@@ -575,5 +655,74 @@ impl<'a> Loop<'a> {
             cycles: self.cycles,
             stopped,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::builtin;
+    use crate::verify;
+
+    /// A plan that drives straight on: it leaves the U-turn's road where the curve begins.
+    fn straight_on(problem: &Problem) -> Plan {
+        let line = &problem.road.line;
+        let kappas = vec![0.0; problem.n];
+        let states = problem
+            .model()
+            .rollout(line, problem.s0, problem.ds, &problem.z0, &kappas);
+        Plan::new(
+            line,
+            &problem.vehicle,
+            problem.s0,
+            problem.ds,
+            &kappas,
+            &states,
+        )
+    }
+
+    #[test]
+    fn a_kept_plan_is_driven_only_as_far_as_its_stretches_pass_the_check() {
+        let mut sc = builtin("paper-uturn").unwrap();
+        sc.planner.ds = 0.2;
+        let problem = sc.problem().unwrap();
+        let settings = DriveSettings::default();
+        let plan = straight_on(&problem);
+        let whole = verify::check(&problem.road, &problem.vehicle, &[], &plan);
+        let first = whole
+            .failures
+            .first()
+            .expect("driving straight leaves the road");
+        let mut lp = Loop::new(&problem, &settings, &problem.vehicle).unwrap();
+        lp.used = Some(Used {
+            start: 0,
+            plan,
+            verified_to: problem.s0,
+        });
+        let mut idx = 0;
+        let stop = loop {
+            lp.prove_kept(idx);
+            match lp.drive_step(idx) {
+                Ok(next) => {
+                    assert!(
+                        problem.s(next) < first.s,
+                        "drove to s = {} past the first failure at s = {} ({})",
+                        problem.s(next),
+                        first.s,
+                        first.constraint
+                    );
+                    idx = next;
+                }
+                Err(why) => break why,
+            }
+        };
+        assert!(stop.contains("fails the independent check"), "{stop}");
+        let to = problem.s(idx + lp.intervals_from(idx));
+        assert!(
+            problem.s(idx) <= first.s + 1e-9 && first.s <= to + 1e-9,
+            "stopped at s = {} .. {to}, the first failure is at s = {}",
+            problem.s(idx),
+            first.s
+        );
     }
 }

@@ -182,6 +182,8 @@ pub struct DriveReport {
     pub rti: bool,
     /// Deadline per cycle, s.
     pub max_time: Option<f64>,
+    /// How far ahead a plan on the move was proved before it was used, m.
+    pub verify_ahead: f64,
 }
 
 impl DriveReport {
@@ -215,6 +217,7 @@ impl DriveReport {
             reveal: settings.reveal,
             rti: settings.rti,
             max_time: settings.max_time,
+            verify_ahead: settings.proved_ahead(drive.truth_problem.ds),
         }
     }
 
