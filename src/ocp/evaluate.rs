@@ -16,21 +16,28 @@ pub struct PointRecord {
     pub s: f64,
     /// Signed lateral offset.
     pub e: f64,
-    /// Gradient of `e` with respect to the state of its sample.
-    pub grad: Gradient,
     /// Corridor bounds at its foot point (margin included).
     pub lower: f64,
     /// Upper corridor bound.
     pub upper: f64,
-    /// Gradient of the upper-bound constraint `e - upper(s)` with respect to the state.
-    pub grad_upper: Gradient,
-    /// Gradient of the lower-bound constraint `lower(s) - e`.
-    pub grad_lower: Gradient,
     /// False when the point was not projected because its whole neighbourhood is proved to
     /// lie farther than the evaluator's skip distance from both bounds: then `e` and `s` are
     /// those of the neighbourhood's centre, `lower` / `upper` the tightest bounds over the
     /// range of foot points it can have, the gradients are zero, and the violation is 0.
     pub exact: bool,
+    /// Where its gradients are in [`Evaluation::point_gradients`] (exact records only).
+    gradients: u32,
+}
+
+/// The gradients of an exactly projected body point, with respect to the state of its sample.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PointGradients {
+    /// Of its offset `e`.
+    pub grad: Gradient,
+    /// Of the upper-bound constraint `e - upper(s)`.
+    pub grad_upper: Gradient,
+    /// Of the lower-bound constraint `lower(s) - e`.
+    pub grad_lower: Gradient,
 }
 
 impl PointRecord {
@@ -58,6 +65,13 @@ pub struct Evaluation {
     pub middle_grad: Vec<Gradient>,
     /// Body points, `points[(i - 1) * P + p]` for sample `i = 1..=N` and point `p`.
     pub points: Vec<PointRecord>,
+    /// The gradients of the exact records of `points`, `3 nz` values each (`grad`,
+    /// `grad_upper`, `grad_lower` of [`PointGradients`] without the unused components of
+    /// [`MAX_NZ`]: the point records are most of a plan's memory, and a two-unit vehicle
+    /// has 3 of the 5 state components).
+    point_gradients: Vec<f64>,
+    /// State dimension of the gradients.
+    nz: usize,
     /// The exact clearance constraints between bodies and obstacles (see
     /// [`super::clearance`]), in order of stage and key.
     pub clearances: Vec<ClearanceRecord>,
@@ -78,6 +92,38 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
+    /// The gradients of body-point record `idx` (zero for one that was not projected).
+    pub fn gradients(&self, idx: usize) -> PointGradients {
+        let r = &self.points[idx];
+        let mut out = PointGradients::default();
+        if r.exact {
+            let nz = self.nz;
+            let at = r.gradients as usize * 3 * nz;
+            let g = &self.point_gradients[at..at + 3 * nz];
+            out.grad[..nz].copy_from_slice(&g[..nz]);
+            out.grad_upper[..nz].copy_from_slice(&g[nz..2 * nz]);
+            out.grad_lower[..nz].copy_from_slice(&g[2 * nz..]);
+        }
+        out
+    }
+
+    /// Appends an exact record and its gradients.
+    fn push_exact(&mut self, mut rec: PointRecord, g: PointGradients) {
+        rec.exact = true;
+        rec.gradients = self.new_gradients(g);
+        self.points.push(rec);
+    }
+
+    fn new_gradients(&mut self, g: PointGradients) -> u32 {
+        let nz = self.nz;
+        let index = self.point_gradients.len() / (3 * nz);
+        self.point_gradients.extend_from_slice(&g.grad[..nz]);
+        self.point_gradients.extend_from_slice(&g.grad_upper[..nz]);
+        self.point_gradients.extend_from_slice(&g.grad_lower[..nz]);
+        // A plan has far fewer body-point samples than u32 holds (MAX_BODY_POINT_SAMPLES).
+        index as u32
+    }
+
     /// Objective value `J_e + J_kappa`.
     pub fn cost(&self) -> f64 {
         self.j_e + self.j_kappa
@@ -184,9 +230,9 @@ impl<'a> Evaluator<'a> {
         self
     }
 
-    /// The exact record of body point `p` at the sample of `fr`; `None` when the point cannot
-    /// be projected.
-    fn exact_record(&self, fr: &VehicleFrame, p: usize) -> Option<PointRecord> {
+    /// The exact record of body point `p` at the sample of `fr` and its gradients; `None`
+    /// when the point cannot be projected.
+    fn exact_record(&self, fr: &VehicleFrame, p: usize) -> Option<(PointRecord, PointGradients)> {
         let (pr, g, gs) = fr.lateral_full(&self.problem.road.line, &self.points[p], None)?;
         let b = self.corridor.bounds(pr.s);
         let mut gu = [0.0; MAX_NZ];
@@ -195,16 +241,20 @@ impl<'a> Evaluator<'a> {
             gu[c] = g[c] - b.upper_slope * gs[c];
             gl[c] = b.lower_slope * gs[c] - g[c];
         }
-        Some(PointRecord {
+        let rec = PointRecord {
             s: pr.s,
             e: pr.e,
-            grad: g,
             lower: b.lower,
             upper: b.upper,
+            exact: true,
+            gradients: 0,
+        };
+        let grads = PointGradients {
+            grad: g,
             grad_upper: gu,
             grad_lower: gl,
-            exact: true,
-        })
+        };
+        Some((rec, grads))
     }
 
     /// Replaces the record `points[idx]` of an evaluated iterate by its exact value when it was
@@ -224,7 +274,8 @@ impl<'a> Evaluator<'a> {
         );
         // The neighbourhood of the point was projectable, so the point is too, except in a
         // degenerate frame; then the approximate record (no violation) stays.
-        if let Some(rec) = self.exact_record(&fr, idx % np) {
+        if let Some((mut rec, g)) = self.exact_record(&fr, idx % np) {
+            rec.gradients = ev.new_gradients(g);
             ev.points[idx] = rec;
         }
     }
@@ -362,6 +413,13 @@ impl<'a> Evaluator<'a> {
         ev.middle_e.clear();
         ev.middle_grad.clear();
         ev.points.clear();
+        // Exactly: a doubling vector would hold up to twice the records (about 100 MB each
+        // on a 1 km route).
+        ev.points.reserve_exact(n * self.points.len());
+        ev.point_gradients.clear();
+        ev.point_gradients
+            .reserve_exact(3 * self.model.nz() * n * self.points.len());
+        ev.nz = self.model.nz();
         ev.clearances.clear();
         ev.violation_sum = 0.0;
         ev.violation_max = 0.0;
@@ -402,19 +460,19 @@ impl<'a> Evaluator<'a> {
                     });
                     continue;
                 }
-                let rec = self.exact_record(&fr, p).unwrap_or_else(|| {
+                let (rec, g) = self.exact_record(&fr, p).unwrap_or_else(|| {
                     ev.valid = false;
-                    PointRecord {
+                    let rec = PointRecord {
                         s: fr.hint(&self.points[p]),
                         e: f64::NAN,
-                        exact: true,
                         ..PointRecord::default()
-                    }
+                    };
+                    (rec, PointGradients::default())
                 });
                 let v = rec.violation();
                 ev.violation_sum += v;
                 ev.violation_max = ev.violation_max.max(v);
-                ev.points.push(rec);
+                ev.push_exact(rec, g);
             }
         }
         ev.far_groups = far;

@@ -15,7 +15,7 @@ pub use builder::{
 pub(crate) use clearance::find as find_clearance;
 pub use clearance::{ClearanceRecord, CHORD_KEYS, CORNER_KEYS};
 pub use corridor::{Bounds, Corridor, ObstacleInfo, ObstacleModel, Side};
-pub use evaluate::{Evaluation, Evaluator, PointRecord, SideRange};
+pub use evaluate::{Evaluation, Evaluator, PointGradients, PointRecord, SideRange};
 pub use reach::MAX_OBSTACLE_DISTANCE;
 
 use crate::body::{outline_points, BodyPoint};

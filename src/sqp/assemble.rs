@@ -6,9 +6,7 @@
 
 use crate::body::Gradient;
 use crate::model::MAX_NZ;
-use crate::ocp::{
-    find_clearance, ClearanceRecord, Evaluation, Evaluator, Objective, PointRecord, Problem,
-};
+use crate::ocp::{find_clearance, ClearanceRecord, Evaluation, Evaluator, Objective, Problem};
 use crate::qp::{QpBackend, QpStatus, StageQp, StageSolution};
 use crate::sqp::{clamp_step, Settings};
 use std::time::Instant;
@@ -340,11 +338,12 @@ impl QpWorkspace {
                         if !evaluator.is_side_point(p) {
                             continue;
                         }
-                        let rec = &ev.points[st * np + p];
-                        let near = rec.e.abs() >= level
-                            || trial.is_some_and(|tr| tr.points[st * np + p].e.abs() >= level);
+                        let idx = st * np + p;
+                        let e = ev.points[idx].e;
+                        let near = e.abs() >= level
+                            || trial.is_some_and(|tr| tr.points[idx].e.abs() >= level);
                         if near {
-                            self.push_epigraph(&rec.grad, rec.e, p as u64);
+                            self.push_epigraph(&ev.gradients(idx).grad, e, p as u64);
                         }
                     }
                 }
@@ -356,10 +355,10 @@ impl QpWorkspace {
                 let want = self.want[p];
                 self.included[idx] = want;
                 if want & 1 != 0 {
-                    self.push_corridor(&ev.points[idx], idx, st, true);
+                    self.push_corridor(ev, idx, st, true);
                 }
                 if want & 2 != 0 {
-                    self.push_corridor(&ev.points[idx], idx, st, false);
+                    self.push_corridor(ev, idx, st, false);
                 }
             }
             while let Some(rec) = ev.clearances.get(next_clearance).filter(|r| r.stage == st) {
@@ -423,11 +422,11 @@ impl QpWorkspace {
             // Where the bound itself bends (an obstacle's flank, a width ramp) the maximum can
             // jump between points: every point there keeps its row.
             let bent = |k: usize| {
-                let r = &ev.points[st * np + side.start + k];
+                let g = ev.gradients(st * np + side.start + k);
                 if side.left {
-                    r.grad_upper != r.grad
+                    g.grad_upper != g.grad
                 } else {
-                    r.grad_lower.iter().zip(&r.grad).any(|(l, g)| *l != -g)
+                    g.grad_lower.iter().zip(&g.grad).any(|(l, g)| *l != -g)
                 }
             };
             for k in 0..len {
@@ -463,11 +462,12 @@ impl QpWorkspace {
             .push_row(&neg[..nz], 0.0, -1.0, value, false, 2 * what + 1);
     }
 
-    fn push_corridor(&mut self, rec: &PointRecord, record: usize, stage: usize, upper: bool) {
+    fn push_corridor(&mut self, ev: &Evaluation, record: usize, stage: usize, upper: bool) {
+        let (rec, grads) = (&ev.points[record], &ev.gradients(record));
         let (g, rhs) = if upper {
-            (&rec.grad_upper, rec.upper - rec.e)
+            (&grads.grad_upper, rec.upper - rec.e)
         } else {
-            (&rec.grad_lower, rec.e - rec.lower)
+            (&grads.grad_lower, rec.e - rec.lower)
         };
         self.corridor.push(CorridorRow {
             row: self.qp.rows.len(),
