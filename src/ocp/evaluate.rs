@@ -65,10 +65,10 @@ pub struct Evaluation {
     pub middle_grad: Vec<Gradient>,
     /// Body points, `points[(i - 1) * P + p]` for sample `i = 1..=N` and point `p`.
     pub points: Vec<PointRecord>,
-    /// The gradients of the exact records of `points`, `3 nz` values each (`grad`,
-    /// `grad_upper`, `grad_lower` of [`PointGradients`] without the unused components of
-    /// [`MAX_NZ`]: the point records are most of a plan's memory, and a two-unit vehicle
-    /// has 3 of the 5 state components).
+    /// The gradients of the exact records of `points`, `2 nz` values each: those of the
+    /// offset `e` and of the foot point's station `s`, without the unused components of
+    /// [`MAX_NZ`] (the point records are most of a plan's memory, and a two-unit vehicle has
+    /// 3 of the 5 state components). [`Evaluator::gradients`] derives the bounds' from them.
     point_gradients: Vec<f64>,
     /// State dimension of the gradients.
     nz: usize,
@@ -92,34 +92,30 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
-    /// The gradients of body-point record `idx` (zero for one that was not projected).
-    pub fn gradients(&self, idx: usize) -> PointGradients {
+    /// The gradients of `e` and `s` of body-point record `idx`, `nz` values each (`None`
+    /// for one that was not projected).
+    fn offset_gradients(&self, idx: usize) -> Option<(&[f64], &[f64])> {
         let r = &self.points[idx];
-        let mut out = PointGradients::default();
-        if r.exact {
+        r.exact.then(|| {
             let nz = self.nz;
-            let at = r.gradients as usize * 3 * nz;
-            let g = &self.point_gradients[at..at + 3 * nz];
-            out.grad[..nz].copy_from_slice(&g[..nz]);
-            out.grad_upper[..nz].copy_from_slice(&g[nz..2 * nz]);
-            out.grad_lower[..nz].copy_from_slice(&g[2 * nz..]);
-        }
-        out
+            let at = r.gradients as usize * 2 * nz;
+            let g = &self.point_gradients[at..at + 2 * nz];
+            g.split_at(nz)
+        })
     }
 
-    /// Appends an exact record and its gradients.
-    fn push_exact(&mut self, mut rec: PointRecord, g: PointGradients) {
+    /// Appends an exact record and the gradients of its `e` and `s`.
+    fn push_exact(&mut self, mut rec: PointRecord, g: &Gradient, gs: &Gradient) {
         rec.exact = true;
-        rec.gradients = self.new_gradients(g);
+        rec.gradients = self.new_gradients(g, gs);
         self.points.push(rec);
     }
 
-    fn new_gradients(&mut self, g: PointGradients) -> u32 {
+    fn new_gradients(&mut self, g: &Gradient, gs: &Gradient) -> u32 {
         let nz = self.nz;
-        let index = self.point_gradients.len() / (3 * nz);
-        self.point_gradients.extend_from_slice(&g.grad[..nz]);
-        self.point_gradients.extend_from_slice(&g.grad_upper[..nz]);
-        self.point_gradients.extend_from_slice(&g.grad_lower[..nz]);
+        let index = self.point_gradients.len() / (2 * nz);
+        self.point_gradients.extend_from_slice(&g[..nz]);
+        self.point_gradients.extend_from_slice(&gs[..nz]);
         // A plan has far fewer body-point samples than u32 holds (MAX_BODY_POINT_SAMPLES).
         index as u32
     }
@@ -230,17 +226,15 @@ impl<'a> Evaluator<'a> {
         self
     }
 
-    /// The exact record of body point `p` at the sample of `fr` and its gradients; `None`
-    /// when the point cannot be projected.
-    fn exact_record(&self, fr: &VehicleFrame, p: usize) -> Option<(PointRecord, PointGradients)> {
+    /// The exact record of body point `p` at the sample of `fr` and the gradients of its `e`
+    /// and `s`; `None` when the point cannot be projected.
+    fn exact_record(
+        &self,
+        fr: &VehicleFrame,
+        p: usize,
+    ) -> Option<(PointRecord, Gradient, Gradient)> {
         let (pr, g, gs) = fr.lateral_full(&self.problem.road.line, &self.points[p], None)?;
         let b = self.corridor.bounds(pr.s);
-        let mut gu = [0.0; MAX_NZ];
-        let mut gl = [0.0; MAX_NZ];
-        for c in 0..MAX_NZ {
-            gu[c] = g[c] - b.upper_slope * gs[c];
-            gl[c] = b.lower_slope * gs[c] - g[c];
-        }
         let rec = PointRecord {
             s: pr.s,
             e: pr.e,
@@ -249,12 +243,23 @@ impl<'a> Evaluator<'a> {
             exact: true,
             gradients: 0,
         };
-        let grads = PointGradients {
-            grad: g,
-            grad_upper: gu,
-            grad_lower: gl,
-        };
-        Some((rec, grads))
+        Some((rec, g, gs))
+    }
+
+    /// The gradients of body-point record `idx` of `ev` (zero for one that was not
+    /// projected): the bounds' follow from those of `e` and `s` and the corridor's slopes at
+    /// the foot point, as the evaluation found them.
+    pub fn gradients(&self, ev: &Evaluation, idx: usize) -> PointGradients {
+        let mut out = PointGradients::default();
+        if let Some((g, gs)) = ev.offset_gradients(idx) {
+            let b = self.corridor.bounds(ev.points[idx].s);
+            for c in 0..g.len() {
+                out.grad[c] = g[c];
+                out.grad_upper[c] = g[c] - b.upper_slope * gs[c];
+                out.grad_lower[c] = b.lower_slope * gs[c] - g[c];
+            }
+        }
+        out
     }
 
     /// Replaces the record `points[idx]` of an evaluated iterate by its exact value when it was
@@ -274,8 +279,8 @@ impl<'a> Evaluator<'a> {
         );
         // The neighbourhood of the point was projectable, so the point is too, except in a
         // degenerate frame; then the approximate record (no violation) stays.
-        if let Some((mut rec, g)) = self.exact_record(&fr, idx % np) {
-            rec.gradients = ev.new_gradients(g);
+        if let Some((mut rec, g, gs)) = self.exact_record(&fr, idx % np) {
+            rec.gradients = ev.new_gradients(&g, &gs);
             ev.points[idx] = rec;
         }
     }
@@ -418,7 +423,7 @@ impl<'a> Evaluator<'a> {
         ev.points.reserve_exact(n * self.points.len());
         ev.point_gradients.clear();
         ev.point_gradients
-            .reserve_exact(3 * self.model.nz() * n * self.points.len());
+            .reserve_exact(2 * self.model.nz() * n * self.points.len());
         ev.nz = self.model.nz();
         ev.clearances.clear();
         ev.violation_sum = 0.0;
@@ -460,19 +465,19 @@ impl<'a> Evaluator<'a> {
                     });
                     continue;
                 }
-                let (rec, g) = self.exact_record(&fr, p).unwrap_or_else(|| {
+                let (rec, g, gs) = self.exact_record(&fr, p).unwrap_or_else(|| {
                     ev.valid = false;
                     let rec = PointRecord {
                         s: fr.hint(&self.points[p]),
                         e: f64::NAN,
                         ..PointRecord::default()
                     };
-                    (rec, PointGradients::default())
+                    (rec, [0.0; MAX_NZ], [0.0; MAX_NZ])
                 });
                 let v = rec.violation();
                 ev.violation_sum += v;
                 ev.violation_max = ev.violation_max.max(v);
-                ev.push_exact(rec, g);
+                ev.push_exact(rec, &g, &gs);
             }
         }
         ev.far_groups = far;

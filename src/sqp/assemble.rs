@@ -343,7 +343,7 @@ impl QpWorkspace {
                         let near = e.abs() >= level
                             || trial.is_some_and(|tr| tr.points[idx].e.abs() >= level);
                         if near {
-                            self.push_epigraph(&ev.gradients(idx).grad, e, p as u64);
+                            self.push_epigraph(&evaluator.gradients(ev, idx).grad, e, p as u64);
                         }
                     }
                 }
@@ -355,10 +355,10 @@ impl QpWorkspace {
                 let want = self.want[p];
                 self.included[idx] = want;
                 if want & 1 != 0 {
-                    self.push_corridor(ev, idx, st, true);
+                    self.push_corridor(evaluator, ev, idx, st, true);
                 }
                 if want & 2 != 0 {
-                    self.push_corridor(ev, idx, st, false);
+                    self.push_corridor(evaluator, ev, idx, st, false);
                 }
             }
             while let Some(rec) = ev.clearances.get(next_clearance).filter(|r| r.stage == st) {
@@ -422,7 +422,7 @@ impl QpWorkspace {
             // Where the bound itself bends (an obstacle's flank, a width ramp) the maximum can
             // jump between points: every point there keeps its row.
             let bent = |k: usize| {
-                let g = ev.gradients(st * np + side.start + k);
+                let g = evaluator.gradients(ev, st * np + side.start + k);
                 if side.left {
                     g.grad_upper != g.grad
                 } else {
@@ -462,8 +462,15 @@ impl QpWorkspace {
             .push_row(&neg[..nz], 0.0, -1.0, value, false, 2 * what + 1);
     }
 
-    fn push_corridor(&mut self, ev: &Evaluation, record: usize, stage: usize, upper: bool) {
-        let (rec, grads) = (&ev.points[record], &ev.gradients(record));
+    fn push_corridor(
+        &mut self,
+        evaluator: &Evaluator<'_>,
+        ev: &Evaluation,
+        record: usize,
+        stage: usize,
+        upper: bool,
+    ) {
+        let (rec, grads) = (&ev.points[record], &evaluator.gradients(ev, record));
         let (g, rhs) = if upper {
             (&grads.grad_upper, rec.upper - rec.e)
         } else {
