@@ -53,22 +53,19 @@ impl Default for PlannerSettings {
 impl PlannerSettings {
     /// Checks the values; the error names the field.
     pub fn validate(&self) -> Result<()> {
-        if !self.window.is_finite() || self.window <= 0.0 {
-            return Err(Error::invalid(
-                "settings.window",
-                format!(
-                    "must be a positive finite distance, got {}",
-                    short(self.window)
-                ),
-            ));
-        }
-        if let Some(d) = self.verify_ahead {
-            if !d.is_finite() || d <= 0.0 {
-                return Err(Error::invalid(
-                    "settings.verify_ahead",
+        let distance = |field: &str, d: f64| {
+            if d.is_finite() && d > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    field,
                     format!("must be a positive finite distance, got {}", short(d)),
-                ));
+                ))
             }
+        };
+        distance("settings.window", self.window)?;
+        if let Some(d) = self.verify_ahead {
+            distance("settings.verify_ahead", d)?;
         }
         if let Some(t) = self.sqp.max_time {
             if !t.is_finite() || t <= 0.0 {

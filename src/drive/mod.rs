@@ -591,7 +591,7 @@ impl<'a> Loop<'a> {
         let known = self.planner.problem();
         if let Some(rep) = crate::planner::check_stretch(known, &used.plan, from, to) {
             if rep.ok {
-                used.verified_to = rep.checked_until.unwrap_or(to).max(to);
+                used.verified_to = to;
             }
         }
         started.elapsed().as_secs_f64()

@@ -6,7 +6,10 @@
 
 use crate::body::Gradient;
 use crate::model::MAX_NZ;
-use crate::ocp::{find_clearance, ClearanceRecord, Evaluation, Evaluator, Objective, Problem};
+use crate::ocp::{
+    find_clearance, ClearanceRecord, Evaluation, Evaluator, Objective, PointGradients, PointRecord,
+    Problem,
+};
 use crate::qp::{QpBackend, QpStatus, StageQp, StageSolution};
 use crate::sqp::{clamp_step, Settings};
 use std::time::Instant;
@@ -354,11 +357,15 @@ impl QpWorkspace {
                 let idx = st * np + p;
                 let want = self.want[p];
                 self.included[idx] = want;
+                if want == 0 {
+                    continue;
+                }
+                let grads = evaluator.gradients(ev, idx);
                 if want & 1 != 0 {
-                    self.push_corridor(evaluator, ev, idx, st, true);
+                    self.push_corridor(&ev.points[idx], &grads, idx, st, true);
                 }
                 if want & 2 != 0 {
-                    self.push_corridor(evaluator, ev, idx, st, false);
+                    self.push_corridor(&ev.points[idx], &grads, idx, st, false);
                 }
             }
             while let Some(rec) = ev.clearances.get(next_clearance).filter(|r| r.stage == st) {
@@ -464,13 +471,12 @@ impl QpWorkspace {
 
     fn push_corridor(
         &mut self,
-        evaluator: &Evaluator<'_>,
-        ev: &Evaluation,
+        rec: &PointRecord,
+        grads: &PointGradients,
         record: usize,
         stage: usize,
         upper: bool,
     ) {
-        let (rec, grads) = (&ev.points[record], &evaluator.gradients(ev, record));
         let (g, rhs) = if upper {
             (&grads.grad_upper, rec.upper - rec.e)
         } else {
