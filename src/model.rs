@@ -76,29 +76,34 @@ impl Model {
         f
     }
 
-    /// Right-hand side and its Jacobian with respect to `(z, kappa)`.
+    /// Right-hand side and its Jacobian with respect to `(z, kappa)`, for `NZ` states
+    /// (`NC = NZ + 1` columns, the last one `kappa`'s).
     #[inline]
-    fn rhs_jac(&self, z: &State, kappa: f64, kg: f64) -> (State, StepJacobian) {
-        let nz = self.nz();
+    fn rhs_jac<const NZ: usize, const NC: usize>(
+        &self,
+        z: &[f64; NZ],
+        kappa: f64,
+        kg: f64,
+    ) -> ([f64; NZ], [[f64; NC]; NZ]) {
         let d = 1.0 - z[0] * kg;
         let (sp, cp) = z[1].sin_cos();
         let tn = sp / cp;
         let r = d / cp;
-        let mut f = [0.0; MAX_NZ];
-        let mut jac = [[0.0; MAX_NZ + 1]; MAX_NZ];
+        let mut f = [0.0; NZ];
+        let mut jac = [[0.0; NC]; NZ];
         f[0] = d * tn;
         f[1] = r * kappa - kg;
         jac[0][0] = -kg * tn;
         jac[0][1] = d / (cp * cp);
         jac[1][0] = -kg * kappa / cp;
         jac[1][1] = r * kappa * tn;
-        jac[1][nz] = r;
+        jac[1][NZ] = r;
         // v, w and their derivatives with respect to (beta_1.., kappa), in state columns.
         let (mut v, mut w) = (1.0, kappa);
-        let mut dv = [0.0; MAX_NZ + 1];
-        let mut dw = [0.0; MAX_NZ + 1];
-        dw[nz] = 1.0;
-        for (j, &(m, l)) in self.links.as_slice().iter().enumerate() {
+        let mut dv = [0.0; NC];
+        let mut dw = [0.0; NC];
+        dw[NZ] = 1.0;
+        for (j, &(m, l)) in self.links.as_slice().iter().enumerate().take(NZ - 2) {
             let col = 2 + j;
             let (sb, cb) = z[col].sin_cos();
             let q = m / l;
@@ -108,19 +113,19 @@ impl Model {
             f[col] = r * g;
             jac[col][0] = -kg * g / cp;
             jac[col][1] = r * g * tn;
-            let mut da = [0.0; MAX_NZ + 1];
-            let mut db = [0.0; MAX_NZ + 1];
-            for c in 2..=nz {
+            let mut da = [0.0; NC];
+            let mut db = [0.0; NC];
+            for c in 2..NC {
                 da[c] = dv[c] * sb / l;
                 db[c] = q * cb * dw[c];
             }
             da[col] += v * cb / l;
             db[col] -= q * sb * w;
-            for c in 2..=nz {
+            for c in 2..NC {
                 jac[col][c] = r * (dw[c] - da[c] - db[c]);
             }
             let v_next = v * cb - m * w * sb;
-            for c in 2..=nz {
+            for c in 2..NC {
                 let dvn = dv[c] * cb - m * dw[c] * sb;
                 dw[c] = da[c] + db[c];
                 dv[c] = dvn;
@@ -179,10 +184,29 @@ impl Model {
         z: &State,
         kappa: f64,
     ) -> (State, StepJacobian) {
-        let nz = self.nz();
-        let mut z = *z;
-        let mut jac: StepJacobian = [[0.0; MAX_NZ + 1]; MAX_NZ];
-        for (i, row) in jac.iter_mut().enumerate().take(nz) {
+        // Sized per state dimension: the loops unroll and skip the padding (the same
+        // arithmetic in the same order as for any size, so the results are too).
+        match self.nz() {
+            2 => self.step_jac_sized::<2, 3>(line, s, ds, z, kappa),
+            3 => self.step_jac_sized::<3, 4>(line, s, ds, z, kappa),
+            4 => self.step_jac_sized::<4, 5>(line, s, ds, z, kappa),
+            _ => self.step_jac_sized::<MAX_NZ, { MAX_NZ + 1 }>(line, s, ds, z, kappa),
+        }
+    }
+
+    /// [`Model::step_jac`] for `NZ` states (`NC = NZ + 1` Jacobian columns).
+    fn step_jac_sized<const NZ: usize, const NC: usize>(
+        &self,
+        line: &ReferenceLine,
+        s: f64,
+        ds: f64,
+        z0: &State,
+        kappa: f64,
+    ) -> (State, StepJacobian) {
+        let mut z = [0.0; NZ];
+        z.copy_from_slice(&z0[..NZ]);
+        let mut jac = [[0.0; NC]; NZ];
+        for (i, row) in jac.iter_mut().enumerate() {
             row[i] = 1.0;
         }
         let end = s + ds;
@@ -198,23 +222,23 @@ impl Model {
                 let kgm = line.kappa_on_piece(s0 + 0.5 * h, mid);
                 let kg1 = line.kappa_on_piece(s0 + h, mid);
                 // Stage values and their sensitivities dK = J_z dZ + J_u e_kappa.
-                let (k1, j1) = self.rhs_jac(&z, kappa, kg0);
-                let d1 = chain(nz, &j1, &jac);
+                let (k1, j1) = self.rhs_jac::<NZ, NC>(&z, kappa, kg0);
+                let d1 = chain(&j1, &jac);
                 let z2 = add(&z, &k1, 0.5 * h);
-                let s2 = add_mat(nz, &jac, &d1, 0.5 * h);
-                let (k2, j2) = self.rhs_jac(&z2, kappa, kgm);
-                let d2 = chain(nz, &j2, &s2);
+                let s2 = add_mat(&jac, &d1, 0.5 * h);
+                let (k2, j2) = self.rhs_jac::<NZ, NC>(&z2, kappa, kgm);
+                let d2 = chain(&j2, &s2);
                 let z3 = add(&z, &k2, 0.5 * h);
-                let s3 = add_mat(nz, &jac, &d2, 0.5 * h);
-                let (k3, j3) = self.rhs_jac(&z3, kappa, kgm);
-                let d3 = chain(nz, &j3, &s3);
+                let s3 = add_mat(&jac, &d2, 0.5 * h);
+                let (k3, j3) = self.rhs_jac::<NZ, NC>(&z3, kappa, kgm);
+                let d3 = chain(&j3, &s3);
                 let z4 = add(&z, &k3, h);
-                let s4 = add_mat(nz, &jac, &d3, h);
-                let (k4, j4) = self.rhs_jac(&z4, kappa, kg1);
-                let d4 = chain(nz, &j4, &s4);
-                for i in 0..nz {
+                let s4 = add_mat(&jac, &d3, h);
+                let (k4, j4) = self.rhs_jac::<NZ, NC>(&z4, kappa, kg1);
+                let d4 = chain(&j4, &s4);
+                for i in 0..NZ {
                     z[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-                    for c in 0..=nz {
+                    for c in 0..NC {
                         jac[i][c] +=
                             h / 6.0 * (d1[i][c] + 2.0 * d2[i][c] + 2.0 * d3[i][c] + d4[i][c]);
                     }
@@ -222,7 +246,13 @@ impl Model {
             }
             a = b;
         }
-        (z, jac)
+        let mut out_z = [0.0; MAX_NZ];
+        out_z[..NZ].copy_from_slice(&z);
+        let mut out_jac: StepJacobian = [[0.0; MAX_NZ + 1]; MAX_NZ];
+        for (row, r) in out_jac.iter_mut().zip(&jac) {
+            row[..NC].copy_from_slice(r);
+        }
+        (out_z, out_jac)
     }
 
     /// Rolls a curvature sequence out from `z0`: `states[i]` at `s0 + i ds`, `i = 0..=n`
@@ -260,9 +290,9 @@ impl Model {
     }
 }
 
-/// `z + h k` (the padding stays zero).
+/// `z + h k`.
 #[inline]
-fn add(z: &State, k: &State, h: f64) -> State {
+fn add<const N: usize>(z: &[f64; N], k: &[f64; N], h: f64) -> [f64; N] {
     let mut out = *z;
     for (o, k) in out.iter_mut().zip(k) {
         *o += h * k;
@@ -270,30 +300,38 @@ fn add(z: &State, k: &State, h: f64) -> State {
     out
 }
 
+/// `a + h b`.
 #[inline]
-fn add_mat(nz: usize, a: &StepJacobian, b: &StepJacobian, h: f64) -> StepJacobian {
+fn add_mat<const NZ: usize, const NC: usize>(
+    a: &[[f64; NC]; NZ],
+    b: &[[f64; NC]; NZ],
+    h: f64,
+) -> [[f64; NC]; NZ] {
     let mut out = *a;
-    for i in 0..nz {
-        for c in 0..=nz {
-            out[i][c] += h * b[i][c];
+    for (o, b) in out.iter_mut().zip(b) {
+        for (o, b) in o.iter_mut().zip(b) {
+            *o += h * b;
         }
     }
     out
 }
 
-/// `J_z * S + [0 | J_u]` where `j = [J_z | J_u]` and `S` are `nz x (nz + 1)`.
+/// `J_z * S + [0 | J_u]` where `j = [J_z | J_u]` and `S` are `NZ x (NZ + 1)`.
 #[inline]
-fn chain(nz: usize, j: &StepJacobian, s: &StepJacobian) -> StepJacobian {
-    let mut out = [[0.0; MAX_NZ + 1]; MAX_NZ];
-    for i in 0..nz {
-        for c in 0..=nz {
+fn chain<const NZ: usize, const NC: usize>(
+    j: &[[f64; NC]; NZ],
+    s: &[[f64; NC]; NZ],
+) -> [[f64; NC]; NZ] {
+    let mut out = [[0.0; NC]; NZ];
+    for i in 0..NZ {
+        for c in 0..NC {
             let mut acc = j[i][0] * s[0][c];
-            for k in 1..nz {
+            for k in 1..NZ {
                 acc += j[i][k] * s[k][c];
             }
             out[i][c] = acc;
         }
-        out[i][nz] += j[i][nz];
+        out[i][NZ] += j[i][NZ];
     }
     out
 }
