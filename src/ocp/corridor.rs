@@ -605,15 +605,38 @@ impl RangeTable {
     }
 }
 
-/// `out[j] = op` over `v[j - w ..= j + w]` (clipped to the ends).
+/// `out[j] = op` over `v[j - w ..= j + w]` (clipped to the ends), in linear time (van Herk
+/// and Gil-Werman): in blocks of `2w + 1` entries, the running extremes from each block's
+/// start and from its end; a window spans at most two blocks and is the extreme of the
+/// first one's tail and the second one's head. (A scan of every window was the largest cost
+/// of building a drive cycle's corridor.)
 fn window_extreme(v: &[f64], w: usize, op: fn(f64, f64) -> f64) -> Vec<f64> {
-    (0..v.len())
+    let n = v.len();
+    let k = 2 * w + 1;
+    let mut head = v.to_vec();
+    for j in 1..n {
+        if j % k != 0 {
+            head[j] = op(head[j - 1], v[j]);
+        }
+    }
+    let mut tail = v.to_vec();
+    for j in (0..n.saturating_sub(1)).rev() {
+        if (j + 1) % k != 0 {
+            tail[j] = op(tail[j + 1], v[j]);
+        }
+    }
+    (0..n)
         .map(|j| {
-            v[j.saturating_sub(w)..=(j + w).min(v.len() - 1)]
-                .iter()
-                .copied()
-                .reduce(op)
-                .unwrap_or(v[j])
+            let (a, b) = (j.saturating_sub(w), (j + w).min(n - 1));
+            if a / k != b / k {
+                op(tail[a], head[b])
+            } else if a % k == 0 {
+                // A window within one block starts at the block's start (the first block's
+                // windows clipped at 0) or ends at the end of the vector.
+                head[b]
+            } else {
+                tail[a]
+            }
         })
         .collect()
 }
@@ -653,6 +676,28 @@ mod tests {
         }
         let short = RangeTable::new(&[2.0], f64::min);
         assert_eq!(short.query(0, 0), 2.0);
+    }
+
+    /// The windowed extremes against a scan of every window, for windows narrower and wider
+    /// than the vector and values that repeat.
+    #[test]
+    fn window_extreme_matches_scan() {
+        for n in [1usize, 2, 5, 40, 41, 97] {
+            let v: Vec<f64> = (0..n).map(|j| ((j * 37) % 11) as f64 - 5.0).collect();
+            for w in [0usize, 1, 3, 20, 50] {
+                for op in [f64::min as fn(f64, f64) -> f64, f64::max] {
+                    let scan: Vec<f64> = (0..n)
+                        .map(|j| {
+                            v[j.saturating_sub(w)..=(j + w).min(n - 1)]
+                                .iter()
+                                .copied()
+                                .fold(v[j], op)
+                        })
+                        .collect();
+                    assert_eq!(window_extreme(&v, w, op), scan, "n {n}, w {w}");
+                }
+            }
+        }
     }
 
     /// `range` against a brute-force scan of `bounds` on a fine grid, on a corridor with a
