@@ -290,6 +290,13 @@ fn drive_without_perturbation_is_the_exact_rollout_of_its_inputs() {
         Some("cycle,s,solve_time_s,sqp_iterations,status,verified,e_y,e_psi,beta")
     );
     assert_eq!(lines.count() as u64, r["cycles"].as_u64().unwrap());
+    // Every cycle on the move solves at least one QP of at least one interior-point iteration.
+    assert!(
+        r["qp_iterations"].as_u64().unwrap() >= r["sqp_iterations"].as_u64().unwrap(),
+        "report.json counts {} interior-point iterations for {} SQP iterations",
+        r["qp_iterations"],
+        r["sqp_iterations"]
+    );
     for f in ["plan.svg", "cycles.svg", "truth.toml", "scenario.toml"] {
         assert!(dir.join(f).is_file(), "missing {f}");
     }

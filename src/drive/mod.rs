@@ -241,6 +241,8 @@ pub struct Cycle {
     pub check_time_s: f64,
     /// SQP iterations of the cycle.
     pub sqp_iterations: usize,
+    /// Interior-point iterations of the cycle's QPs.
+    pub qp_iterations: u64,
     /// The plan's status (`None` when `replan` returned an error).
     pub status: Option<PlanStatus>,
     /// The error `replan` returned, if any.
@@ -553,6 +555,7 @@ impl<'a> Loop<'a> {
             sqp_time_s: outcome.as_ref().map_or(0.0, |o| o.solution.solve_time_s),
             check_time_s: outcome.as_ref().map_or(0.0, |o| o.verify_time_s) + kept_check_s,
             sqp_iterations: outcome.as_ref().map_or(0, |o| o.solution.iterations),
+            qp_iterations: outcome.as_ref().map_or(0, |o| o.solution.qp_iterations),
             status: outcome.as_ref().map(|o| o.status),
             error,
             verified: outcome.as_ref().is_some_and(|o| o.verified),

@@ -84,7 +84,7 @@ impl Drive {
             j_kappa: ev.j_kappa,
             violation_max: ev.violation_max,
             iterations: self.cycles.iter().map(|c| c.sqp_iterations).sum(),
-            qp_iterations: 0,
+            qp_iterations: self.cycles.iter().map(|c| c.qp_iterations).sum(),
             solve_time_s: self.cycles.iter().map(|c| c.solve_time_s).sum(),
             history: Vec::new(),
             penalty: 0.0,
