@@ -210,3 +210,34 @@ fn local_projection_follows_the_hint_on_a_self_overlapping_road() {
     let centre = line.frame(s1).offset(r + 0.5);
     assert!(line.project_local(centre, s1, 12.0).is_none());
 }
+
+/// A projection onto a clothoid (Newton's method, which keeps the frame of its last step)
+/// returns the frame of the line at the foot point's station and that frame's tangent, bit
+/// for bit, and the station and offset the point was made from.
+#[test]
+fn clothoid_projection_returns_the_frame_at_its_foot_point() {
+    let line = ReferenceLine::new((3.0, -2.0), 0.4, &entry_into_a_curve());
+    let mut projected = 0;
+    for j in 0..60 {
+        let s = 12.6 + 0.24 * j as f64;
+        for e in [-3.1, -0.7, 0.0, 1.3, 4.2] {
+            let p = line.frame(s).offset(e);
+            for hint in [s - 1.5, s + 0.8] {
+                let pr = line.project_local(p, hint, 5.0).expect("projects");
+                assert!(
+                    (pr.s - s).abs() < 1e-9 && (pr.e - e).abs() < 1e-9,
+                    "s {s}, e {e}"
+                );
+                assert_eq!(
+                    pr.frame,
+                    line.frame(pr.s),
+                    "frame at s {s}, e {e}, hint {hint}"
+                );
+                let (sn, cs) = pr.frame.theta.sin_cos();
+                assert_eq!(pr.tangent, [cs, sn]);
+                projected += 1;
+            }
+        }
+    }
+    assert_eq!(projected, 600);
+}

@@ -301,6 +301,10 @@ impl ReferenceLine {
         let mut came_from = None;
         for _ in 0..64 {
             let (lo, hi) = self.piece_range(piece);
+            // Newton on a clothoid ends with the frame of its foot point already computed (a
+            // clothoid's position is a quadrature: the largest cost of projecting onto fitted
+            // map routes); it is kept for the result instead of being computed again.
+            let mut settled = None;
             let found = match piece {
                 Piece::Start => Some(line_foot(&self.start, 0.0, p)),
                 Piece::End => Some(line_foot(&self.end, self.length, p)),
@@ -312,7 +316,10 @@ impl ReferenceLine {
                     } else if seg.k0 == seg.k1 {
                         arc_foot(seg, s, p)
                     } else {
-                        clothoid_foot(seg, s, p)
+                        clothoid_foot(seg, s, p).map(|(sf, at)| {
+                            settled = at;
+                            sf
+                        })
                     }
                 }
             }?;
@@ -343,7 +350,10 @@ impl ReferenceLine {
                 sf
             };
             if inside || (next.is_some() && next == came_from) {
-                return self.foot(piece, sf, p);
+                return match settled {
+                    Some(pr) if pr.s == sf => Some(pr),
+                    _ => self.foot(piece, sf, p),
+                };
             }
             let next = next?;
             s = if sf < lo { lo } else { hi };
@@ -594,7 +604,9 @@ fn arc_foot(seg: &Segment, s: f64, p: [f64; 2]) -> Option<f64> {
 
 /// Newton's method for the foot point of `p` on a clothoid, from `s`: exact to round-off, or
 /// `None` when the point lies beyond the centre of curvature or the iteration does not settle.
-fn clothoid_foot(seg: &Segment, s: f64, p: [f64; 2]) -> Option<f64> {
+/// With the foot point's station, its projection when the iteration settled on it (the
+/// frame there was the last one computed; what [`ReferenceLine::foot`] would compute again).
+fn clothoid_foot(seg: &Segment, s: f64, p: [f64; 2]) -> Option<(f64, Option<Projection>)> {
     let mut s = s;
     for _ in 0..40 {
         let f = seg.frame_at(s - seg.s0);
@@ -604,18 +616,24 @@ fn clothoid_foot(seg: &Segment, s: f64, p: [f64; 2]) -> Option<f64> {
         let e = -dx * sn + dy * cs;
         let d = 1.0 - e * f.kappa;
         if g.abs() < 1e-12 {
-            return (d > 0.0).then_some(s);
+            let pr = Projection {
+                s,
+                e,
+                frame: f,
+                tangent: [cs, sn],
+            };
+            return (d > 0.0).then_some((s, Some(pr)));
         }
         // Where 1 - e kappa is small the Newton step is unreliable: move along the tangent.
         let step = (if d > 0.2 { g / d } else { g }).clamp(-2.0, 2.0);
         s += step;
         if step.abs() < 1e-13 {
-            return Some(s);
+            return Some((s, None));
         }
         // Leaving the piece: the caller continues on the neighbour from its end.
         let u = s - seg.s0;
         if u < -1.0 || u > seg.length + 1.0 {
-            return Some(s);
+            return Some((s, None));
         }
     }
     None
