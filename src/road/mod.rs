@@ -301,29 +301,24 @@ impl ReferenceLine {
         let mut came_from = None;
         for _ in 0..64 {
             let (lo, hi) = self.piece_range(piece);
-            // Newton on a clothoid ends with the frame of its foot point already computed (a
-            // clothoid's position is a quadrature: the largest cost of projecting onto fitted
-            // map routes); it is kept for the result instead of being computed again.
-            let mut settled = None;
-            let found = match piece {
-                Piece::Start => Some(line_foot(&self.start, 0.0, p)),
-                Piece::End => Some(line_foot(&self.end, self.length, p)),
+            // The foot point's station, and its projection when the search already has it:
+            // Newton on a clothoid ends with the frame there computed (a clothoid's position is
+            // a quadrature, the largest cost of projecting onto fitted map routes).
+            let (sf, settled) = match piece {
+                Piece::Start => Some((line_foot(&self.start, 0.0, p), None)),
+                Piece::End => Some((line_foot(&self.end, self.length, p), None)),
                 Piece::Segment(i) => {
                     let seg = &self.segments[i];
                     if !seg.is_curved() {
                         let (sn, cs) = seg.start_sin_cos();
-                        Some(seg.s0 + (p[0] - seg.x0) * cs + (p[1] - seg.y0) * sn)
+                        Some((seg.s0 + (p[0] - seg.x0) * cs + (p[1] - seg.y0) * sn, None))
                     } else if seg.k0 == seg.k1 {
-                        arc_foot(seg, s, p)
+                        arc_foot(seg, s, p).map(|sf| (sf, None))
                     } else {
-                        clothoid_foot(seg, s, p).map(|(sf, at)| {
-                            settled = at;
-                            sf
-                        })
+                        clothoid_foot(seg, s, p)
                     }
                 }
             }?;
-            let sf = found;
             if (sf - hint).abs() > max_travel {
                 return None;
             }
