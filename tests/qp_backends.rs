@@ -504,6 +504,106 @@ fn cycling_stage_qps_match_clarabel() {
     );
 }
 
+/// A QP with bounds only: the interior-point method run to convergence, with the direct
+/// Newton step of the unconstrained problem turned off, and the default backend.
+fn direct_and_interior(qp: &StageQp) -> (StageSolution, StageSolution, RiccatiBackend) {
+    let (mut ipm, mut direct) = (StageSolution::default(), StageSolution::default());
+    let mut interior = RiccatiBackend::with_settings(IpmSettings {
+        try_unconstrained: false,
+        ..IpmSettings::default()
+    });
+    assert_eq!(interior.solve(qp, &mut ipm, None), QpStatus::Solved);
+    let mut riccati = RiccatiBackend::default();
+    assert_eq!(riccati.solve(qp, &mut direct, None), QpStatus::Solved);
+    (ipm, direct, riccati)
+}
+
+/// Largest |a - b| over two slices.
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).fold(0.0, |m, (x, y)| m.max((x - y).abs()))
+}
+
+/// `g' dz_i + gu u_i` of every row of `qp` at the solution `sol`.
+fn row_values(qp: &StageQp, sol: &StageSolution) -> Vec<f64> {
+    let (rows, nz) = (&qp.rows, qp.nz);
+    let mut out = Vec::with_capacity(rows.len());
+    for i in 0..qp.n {
+        let u = sol.u.get(i).copied().unwrap_or(0.0);
+        for j in rows.of_stage(i) {
+            let g = &rows.g[j * nz..(j + 1) * nz];
+            let dz = &sol.dz[i * nz..(i + 1) * nz];
+            out.push(rows.gu[j] * u + g.iter().zip(dz).map(|(a, b)| a * b).sum::<f64>());
+        }
+    }
+    out
+}
+
+/// A QP whose unconstrained optimum lies inside all its rows and bounds is solved by one
+/// Newton step: the interior-point method's solution and Clarabel's, at every state dimension,
+/// without rows and with rows of both kinds. With a bound, or a row, that cuts the
+/// unconstrained optimum the backend falls back to the interior-point method and still finds
+/// Clarabel's solution.
+#[test]
+fn qps_are_solved_directly_when_no_row_or_bound_binds() {
+    let r: Vec<f64> = (0..97)
+        .map(|k| ((k * 37 % 97) as f64 / 48.5) - 1.0)
+        .collect();
+    for (nz, rows) in (2..=6).flat_map(|nz| [(nz, 0), (nz, 2)]) {
+        let what = format!("nz {nz}, {rows} rows per stage");
+        let mut qp = random_qp(12, nz, false, rows, &r);
+        for v in [&mut qp.u_hi, &mut qp.r_hi] {
+            v.fill(100.0);
+        }
+        for v in [&mut qp.u_lo, &mut qp.r_lo] {
+            v.fill(-100.0);
+        }
+        qp.rows.h.fill(100.0);
+        let (ipm, direct, riccati) = direct_and_interior(&qp);
+        assert_eq!((riccati.stats.direct, direct.iterations), (1, 1), "{what}");
+        assert!(ipm.iterations > 1, "{what}");
+        let scale = direct.u.iter().fold(1.0_f64, |m, u| m.max(u.abs()));
+        assert!(max_diff(&direct.u, &ipm.u) <= 1e-6 * scale, "{what}");
+        assert!(max_diff(&direct.dz, &ipm.dz) <= 1e-6 * scale, "{what}");
+        assert!(
+            direct
+                .sigma
+                .iter()
+                .chain(&direct.row_dual)
+                .all(|&v| v == 0.0),
+            "{what}"
+        );
+        assert_matches_clarabel(&format!("unbound, {what}"), &qp);
+
+        // A row at half its unconstrained value binds (when a row has a positive value).
+        let values = row_values(&qp, &direct);
+        if let Some(j) = (0..values.len()).max_by(|&a, &b| values[a].total_cmp(&values[b])) {
+            if values[j] > 0.0 {
+                let mut cut = qp.clone();
+                cut.rows.h[j] = 0.5 * values[j];
+                let (ipm, direct, riccati) = direct_and_interior(&cut);
+                assert_eq!(riccati.stats.direct, 0, "{what}");
+                let v = row_values(&cut, &direct)[j] - direct.sigma[j];
+                assert!(v <= cut.rows.h[j] + 1e-9, "{what}");
+                assert!(max_diff(&direct.u, &ipm.u) <= 1e-6 * scale, "{what}");
+                assert_matches_clarabel(&format!("row cut, {what}"), &cut);
+            }
+        }
+
+        // Half the largest unconstrained input as the bound: it binds.
+        let cut = 0.5 * direct.u.iter().fold(0.0_f64, |m, u| m.max(u.abs()));
+        qp.u_hi.fill(cut);
+        qp.u_lo.fill(-cut);
+        let (ipm, direct, riccati) = direct_and_interior(&qp);
+        assert_eq!(riccati.stats.direct, 0, "{what}");
+        assert!(
+            direct.u.iter().all(|u| u.abs() <= cut * (1.0 + 1e-9)),
+            "{what}"
+        );
+        assert!(max_diff(&direct.u, &ipm.u) <= 1e-6 * cut, "{what}");
+        assert_matches_clarabel(&format!("bound cut, {what}"), &qp);
+    }
+}
+
 /// Warm starts (the default) and cold starts reach the same solutions on every QP of three
 /// plans, the warm ones in fewer iterations overall.
 #[test]

@@ -277,6 +277,9 @@ pub(super) struct Kernel<const NZ: usize, const NX: usize, const NW: usize> {
     gc_r: Vec<f64>,
     gc_e: Vec<f64>,
     memory: Memory<NZ>,
+    /// During the direct step ([`Kernel::unconstrained_start`]) the rows neither enter the
+    /// Newton system nor take a step.
+    without_rows: bool,
 }
 
 /// Step length and complementarity sums of one forward pass.
@@ -326,6 +329,16 @@ fn raise(s: f64, z: f64, mu: f64) -> (f64, f64) {
         (mu / z, z)
     } else {
         (s, mu / s)
+    }
+}
+
+/// The rows of stage `i`, none `without` them (the direct step).
+#[inline]
+fn stage_rows(rows: &crate::qp::Rows, i: usize, without: bool) -> std::ops::Range<usize> {
+    if without {
+        0..0
+    } else {
+        rows.of_stage(i)
     }
 }
 
@@ -633,6 +646,94 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 }
             }
         }
+    }
+
+    /// Starts at the solution of the QP without its inequalities when that solution satisfies
+    /// them all (returns false, and leaves the start to the caller, when it does not, when a
+    /// row or bound has no room at the step zero, or with an epigraph variable): all
+    /// multipliers zero, each slack the room of its row or bound at the step zero, and one
+    /// Newton step, which on a quadratic is exact. Such a point meets every optimality
+    /// condition with a zero gap, so it is the solution itself: where no row and no bound
+    /// binds (a wide lane, a step inside the trust region) one Riccati solve replaces an
+    /// interior-point run.
+    pub fn unconstrained_start(&mut self, qp: &StageQp) -> bool {
+        if self.epi || !self.zero_multipliers(qp) {
+            return false;
+        }
+        self.residuals(qp);
+        let bl = Blocks::<NZ>::of(qp);
+        let newton = Rhs::Centring(0.0);
+        self.without_rows = true;
+        let solved =
+            self.backward(qp, &bl, newton, true).is_ok() && self.forward(qp, &bl, newton).is_ok();
+        self.without_rows = false;
+        solved && self.take_step_inside(qp, &bl)
+    }
+
+    /// The step zero with every multiplier zero and every slack its row's or bound's room;
+    /// false when one of them has none.
+    fn zero_multipliers(&mut self, qp: &StageQp) -> bool {
+        let rows = &qp.rows;
+        if !rows.h.iter().all(|&h| h > 0.0) {
+            return false;
+        }
+        self.zero_primal(qp);
+        for i in 0..self.n - 1 {
+            let room = [qp.u_hi[i], -qp.u_lo[i], qp.r_hi[i], -qp.r_lo[i]];
+            if !room.iter().all(|&r| r > 0.0) {
+                return false;
+            }
+            self.it.bs[i] = room;
+            self.it.bz[i] = [0.0; 4];
+            self.bw[i] = [0.0; 4];
+        }
+        let it = &mut self.it;
+        it.rs.copy_from_slice(&rows.h);
+        for v in [&mut it.rz, &mut it.sg, &mut it.ez] {
+            v.fill(0.0);
+        }
+        it.y.fill([0.0; NZ]);
+        true
+    }
+
+    /// Takes the Newton step of [`Kernel::unconstrained_start`] when every bound and row keeps
+    /// a positive slack after it (the rows, left out of the step, get theirs here, with zero
+    /// multipliers and, when elastic, no slack priced at the penalty).
+    fn take_step_inside(&mut self, qp: &StageQp, bl: &Blocks<'_, NZ>) -> bool {
+        let st = &self.step;
+        let bounds_inside = self
+            .it
+            .bs
+            .iter()
+            .zip(&st.bs)
+            .all(|(s, d)| (0..4).all(|k| s[k] + d[k] > 0.0));
+        if !bounds_inside {
+            return false;
+        }
+        let rows = &qp.rows;
+        for i in 0..self.n {
+            let u = st.u.get(i).copied().unwrap_or(0.0);
+            for j in rows.of_stage(i) {
+                let g = &bl.g[j];
+                let a: f64 = rows.gu[j] * u + (0..NZ).map(|c| g[c] * st.dz[i][c]).sum::<f64>();
+                let slack = rows.h[j] - a;
+                // Not `slack <= 0.0`: a NaN slack fails too.
+                if slack.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                    return false;
+                }
+                self.it.rs[j] = slack;
+            }
+        }
+        let it = &mut self.it;
+        let rs = std::mem::take(&mut it.rs);
+        it.add(&self.step, 1.0);
+        it.rs = rs;
+        for j in 0..rows.len() {
+            it.rz[j] = 0.0;
+            it.sg[j] = 0.0;
+            it.ez[j] = if rows.elastic[j] { qp.penalty } else { 0.0 };
+        }
+        true
     }
 
     /// A warm start from the remembered solution: the step zero again, and the slacks and
@@ -943,7 +1044,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 g[Self::IT] = res.rd_t;
             }
         }
-        for j in rows.of_stage(i) {
+        for j in stage_rows(rows, i, self.without_rows) {
             let (s, z) = (it.rs[j], it.rz[j]);
             let (ri, rc) = match rhs {
                 Rhs::Affine => (self.res.rri[j], s * z),
@@ -1015,7 +1116,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             }
         }
         let rows = &qp.rows;
-        for j in rows.of_stage(i) {
+        for j in stage_rows(rows, i, self.without_rows) {
             let w = self.weff[j];
             let g = &bl.g[j];
             for r in 0..NZ {
@@ -1271,7 +1372,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 du = u;
                 x = xn;
             }
-            for j in rows.of_stage(i) {
+            for j in stage_rows(rows, i, self.without_rows) {
                 let gj = &bl.g[j];
                 let mut a = rows.ct[j] * dt + rows.gu[j] * du;
                 for c in 0..NZ {

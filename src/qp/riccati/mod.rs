@@ -23,6 +23,10 @@
 //! resulting floor under the dual residual, and the centring target never asks for
 //! complementarity below what the tolerance needs.
 //!
+//! Before any of this, a QP whose solution leaves every row and bound inactive (a wide lane,
+//! a step inside the trust region) is solved by one Riccati solve of the problem without its
+//! inequalities, checked against them (`IpmSettings::try_unconstrained`).
+//!
 //! A cold start that fails is retried cold, while time is left, with careful steps
 //! (`Stepping::Careful` in [`kernel`]): slower, but safe from the cycling that Mehrotra's
 //! corrector and Gondzio's correctors can fall into. Every QP the first run solves is solved
@@ -55,6 +59,12 @@ pub struct IpmSettings {
     /// all the SQP's ratio test needs. Early SQP subproblems, with large reductions, are
     /// thereby spared the slow last digits of the gap.
     pub reduction_gap: f64,
+    /// A QP without the epigraph variable is first solved as if it had no rows and no
+    /// bounds, by one Riccati solve; when that solution satisfies every row and bound it is
+    /// the QP's solution, exactly (on a wide lane the corridor gives the QP few rows or none,
+    /// and near the optimum the steps stay inside the trust region). Else the interior-point
+    /// method runs as usual.
+    pub try_unconstrained: bool,
 }
 
 impl Default for IpmSettings {
@@ -66,6 +76,7 @@ impl Default for IpmSettings {
             warm_start: true,
             warm_max_iter: 30,
             reduction_gap: 1e-3,
+            try_unconstrained: true,
         }
     }
 }
@@ -85,6 +96,9 @@ pub struct IpmStats {
     pub warm_retries: u64,
     /// Cold starts that failed, retried with careful steps.
     pub careful_retries: u64,
+    /// Solves ended by the unconstrained step ([`IpmSettings::try_unconstrained`]); each
+    /// counts one iteration.
+    pub direct: u64,
 }
 
 /// The stage-wise interior-point backend. Its workspace is sized on the first solve and
@@ -211,8 +225,9 @@ impl QpBackend for RiccatiBackend {
     }
 }
 
-/// Solves `qp` with the kernel of its dimension: warm when possible, cold when not or when
-/// the warm start does not converge.
+/// Solves `qp` with the kernel of its dimension: directly when its solution is that of its
+/// dynamics and cost alone, else warm when possible, cold when not or when the warm start
+/// does not converge.
 fn solve_with<const NZ: usize, const NX: usize, const NW: usize>(
     k: &mut Kernel<NZ, NX, NW>,
     set: &IpmSettings,
@@ -224,30 +239,14 @@ fn solve_with<const NZ: usize, const NX: usize, const NW: usize>(
     let warm = set.warm_start && k.can_warm_start(qp);
     k.prepare(qp);
     let mut iterations = 0;
-    let mut result = if warm {
-        stats.warm_starts += 1;
-        k.warm_start(qp);
-        let r = if k.residuals(qp).primal > WARM_PRIMAL {
-            Err("warm start too far")
-        } else {
-            attempt(
-                k,
-                set,
-                qp,
-                deadline,
-                Attempt::Warm(set.warm_max_iter),
-                &mut iterations,
-            )
-        };
-        match r {
-            Ok((QpStatus::Solved, _)) | Ok((QpStatus::TimeLimit, _)) => r,
-            _ => {
-                stats.warm_retries += 1;
-                Err("warm start did not converge")
-            }
+    let mut result = match solve_direct(k, set, qp) {
+        Some(solved) => {
+            stats.direct += 1;
+            iterations = 1;
+            Ok(solved)
         }
-    } else {
-        Err("cold")
+        None if warm => solve_warm(k, set, stats, qp, deadline, &mut iterations),
+        None => Err("cold"),
     };
     if result.is_err() {
         k.cold_start(qp);
@@ -289,6 +288,54 @@ fn solve_with<const NZ: usize, const NX: usize, const NW: usize>(
     k.write(qp, out);
     out.iterations = iterations;
     Ok(status)
+}
+
+/// The solution and objective of `qp` from one Newton step without its inequalities
+/// ([`IpmSettings::try_unconstrained`]), when that step satisfies them all and meets the
+/// tolerance.
+fn solve_direct<const NZ: usize, const NX: usize, const NW: usize>(
+    k: &mut Kernel<NZ, NX, NW>,
+    set: &IpmSettings,
+    qp: &StageQp,
+) -> Option<(QpStatus, f64)> {
+    if !set.try_unconstrained || !k.unconstrained_start(qp) {
+        return None;
+    }
+    let m = k.residuals(qp);
+    (m.worst() <= set.tolerance).then_some((QpStatus::Solved, m.objective))
+}
+
+/// A run from the last solution ([`Kernel::warm_start`]); an error when it is too far from
+/// this QP's or does not converge (the caller then starts cold).
+fn solve_warm<const NZ: usize, const NX: usize, const NW: usize>(
+    k: &mut Kernel<NZ, NX, NW>,
+    set: &IpmSettings,
+    stats: &mut IpmStats,
+    qp: &StageQp,
+    deadline: Option<Instant>,
+    iterations: &mut u32,
+) -> Result<(QpStatus, f64), Fault> {
+    stats.warm_starts += 1;
+    k.warm_start(qp);
+    let r = if k.residuals(qp).primal > WARM_PRIMAL {
+        Err("warm start too far")
+    } else {
+        attempt(
+            k,
+            set,
+            qp,
+            deadline,
+            Attempt::Warm(set.warm_max_iter),
+            iterations,
+        )
+    };
+    match r {
+        Ok((QpStatus::Solved, _)) | Ok((QpStatus::TimeLimit, _)) => r,
+        _ => {
+            stats.warm_retries += 1;
+            Err("warm start did not converge")
+        }
+    }
 }
 
 /// A cold, warm or careful (cold, [`Stepping::Careful`]) run with its iteration limit.
