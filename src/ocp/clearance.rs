@@ -53,7 +53,7 @@ use crate::vehicle::{Body, Vehicle, MAX_UNITS};
 pub struct ClearanceRecord {
     /// The sample's stage in the QP (sample `stage + 1`).
     pub stage: usize,
-    /// What it constrains, increasing within a stage: [`pose_key`] of the pose plus
+    /// What it constrains, increasing within a stage: `pose_key` of the pose plus
     /// `vertex * MAX_UNITS + body` for a vertex, [`CORNER_KEYS`] `+ (obstacle * MAX_UNITS +
     /// body) * 4 + corner` for a corner, [`CHORD_KEYS`] `+ (vertex * MAX_UNITS + body) * 2 +
     /// end` for a corner against the chord from this pose to the next.

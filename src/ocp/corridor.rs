@@ -74,7 +74,7 @@ pub enum ObstacleModel {
     /// more than the margin, and against a slanted obstacle side only `margin cos(slant)`.
     #[default]
     Dilated,
-    /// The exact clearance rows of [`super::clearance`] keep the margin in the plane; the
+    /// The exact clearance rows of `src/ocp/clearance.rs` keep the margin in the plane; the
     /// corridor's obstacle bounds, with no margin and no widening, only fix the passing side
     /// and lead an iterate out of an obstacle. Opt-in: see docs/PERFORMANCE.md ("Exact
     /// obstacle rows") for what it gains and where its SQP still converges slowly.

@@ -73,7 +73,7 @@ pub struct Evaluation {
     /// State dimension of the gradients.
     nz: usize,
     /// The exact clearance constraints between bodies and obstacles (see
-    /// [`super::clearance`]), in order of stage and key.
+    /// `src/ocp/clearance.rs`), in order of stage and key.
     pub clearances: Vec<ClearanceRecord>,
     /// Step Jacobians `d z_{i+1} / d (z_i, kappa_i)`, `i = 0..N-1` (filled when linearising).
     pub jacobians: Vec<StepJacobian>,
