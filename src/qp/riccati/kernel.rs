@@ -696,42 +696,38 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         true
     }
 
-    /// Takes the Newton step of [`Kernel::unconstrained_start`] when every bound and row keeps
-    /// a positive slack after it (the rows, left out of the step, get theirs here, with zero
-    /// multipliers and, when elastic, no slack priced at the penalty).
+    /// Takes the Newton step of [`Kernel::unconstrained_start`] (from the step zero) and
+    /// whether every bound and row keeps a positive slack after it; the rows, left out of the
+    /// step, get their slacks here, with zero multipliers and, when elastic, no slack priced
+    /// at the penalty. (When it is false the caller starts afresh.)
     fn take_step_inside(&mut self, qp: &StageQp, bl: &Blocks<'_, NZ>) -> bool {
-        let st = &self.step;
         let bounds_inside = self
             .it
             .bs
             .iter()
-            .zip(&st.bs)
+            .zip(&self.step.bs)
             .all(|(s, d)| (0..4).all(|k| s[k] + d[k] > 0.0));
         if !bounds_inside {
             return false;
         }
+        let it = &mut self.it;
+        it.add(&self.step, 1.0);
         let rows = &qp.rows;
         for i in 0..self.n {
-            let u = st.u.get(i).copied().unwrap_or(0.0);
+            let u = it.u.get(i).copied().unwrap_or(0.0);
             for j in rows.of_stage(i) {
                 let g = &bl.g[j];
-                let a: f64 = rows.gu[j] * u + (0..NZ).map(|c| g[c] * st.dz[i][c]).sum::<f64>();
+                let a: f64 = rows.gu[j] * u + (0..NZ).map(|c| g[c] * it.dz[i][c]).sum::<f64>();
                 let slack = rows.h[j] - a;
                 // Not `slack <= 0.0`: a NaN slack fails too.
                 if slack.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                     return false;
                 }
-                self.it.rs[j] = slack;
+                it.rs[j] = slack;
+                it.rz[j] = 0.0;
+                it.sg[j] = 0.0;
+                it.ez[j] = if rows.elastic[j] { qp.penalty } else { 0.0 };
             }
-        }
-        let it = &mut self.it;
-        let rs = std::mem::take(&mut it.rs);
-        it.add(&self.step, 1.0);
-        it.rs = rs;
-        for j in 0..rows.len() {
-            it.rz[j] = 0.0;
-            it.sg[j] = 0.0;
-            it.ez[j] = if rows.elastic[j] { qp.penalty } else { 0.0 };
         }
         true
     }
