@@ -241,3 +241,42 @@ fn clothoid_projection_returns_the_frame_at_its_foot_point() {
     }
     assert_eq!(projected, 600);
 }
+
+/// The station and offset alone (`station_offset`, which on arcs takes the offset from the
+/// distance to the centre) agree with the full projection: the same station bit for bit, the
+/// offset to round-off, and `None` exactly where it has none; checked on a line, a clothoid,
+/// an arc, a 20 km arc (which takes the full projection's offset) and both tangent
+/// extensions, against the offsets the points were made from.
+#[test]
+fn station_and_offset_alone_agree_with_the_projection() {
+    let mut specs = entry_into_a_curve();
+    specs.push(SegmentSpec::Arc {
+        length: 40.0,
+        curvature: 5e-5,
+    });
+    let line = ReferenceLine::new((3.0, -2.0), 0.4, &specs);
+    let mut compared = 0;
+    for j in 0..110 {
+        let s = -6.0 + j as f64;
+        for e in [-6.0, -1.2, 0.0, 0.9, 5.5, 13.0, 14.8] {
+            let p = line.frame(s).offset(e);
+            for hint in [s - 1.5, s + 0.8] {
+                let full = line.project_local(p, hint, 5.0);
+                let alone = line.station_offset(p, hint, 5.0);
+                match (full, alone) {
+                    (Some(pr), Some((so, eo))) => {
+                        assert_eq!(pr.s, so, "s {s}, e {e}, hint {hint}");
+                        assert!((pr.e - eo).abs() < 1e-12, "s {s}, e {e}: {} {eo}", pr.e);
+                        if (pr.s - s).abs() < 1e-6 {
+                            assert!((eo - e).abs() < 1e-9, "s {s}, e {e}: {eo}");
+                        }
+                        compared += 1;
+                    }
+                    (None, None) => {}
+                    (a, b) => panic!("s {s}, e {e}, hint {hint}: {a:?} against {b:?}"),
+                }
+            }
+        }
+    }
+    assert!(compared > 1400, "{compared}");
+}

@@ -289,18 +289,22 @@ impl<'a> Evaluator<'a> {
     /// all its points are far from both bounds.
     fn far_group(&self, fr: &VehicleFrame, g: &PointGroup, skip: f64) -> Option<[f64; 4]> {
         let line = &self.problem.road.line;
-        // Only the centre's foot point is needed, not its gradient.
-        let pr = line.project_local(fr.point(&g.centre), fr.hint(&g.centre), PROJECTION_TRAVEL)?;
-        let reach = pr.e.abs() + g.radius;
+        // Only the centre's foot station and offset are needed, not its frame or gradient.
+        // Their round-off (times the radius on an arc) is far below the radius's slack, and a
+        // far record's values decide nothing beyond this test: every row and trial test finds
+        // such a point more than the skip distance inside its bounds, exact or not.
+        let (s, e) =
+            line.station_offset(fr.point(&g.centre), fr.hint(&g.centre), PROJECTION_TRAVEL)?;
+        let reach = e.abs() + g.radius;
         if reach * self.kappa_max >= 0.9 {
             return None;
         }
         // Foot points of the group's members lie within radius / (1 - reach kappa) of the
         // centre's foot point along the line.
         let ds = g.radius / (1.0 - reach * self.kappa_max);
-        let (lo, up) = self.corridor.range(pr.s - ds, pr.s + ds);
-        let far = pr.e + g.radius + skip <= up && pr.e - g.radius - skip >= lo;
-        far.then_some([pr.s, pr.e, lo, up])
+        let (lo, up) = self.corridor.range(s - ds, s + ds);
+        let far = e + g.radius + skip <= up && e - g.radius - skip >= lo;
+        far.then_some([s, e, lo, up])
     }
 
     /// Appends the exact clearance records of sample `i` (frame `fr`, QP stage `i - 1`) and,

@@ -296,6 +296,39 @@ impl ReferenceLine {
     /// `max_travel` of the hint or the point lies beyond the centre of curvature
     /// (`1 - e kappa <= 0`).
     pub fn project_local(&self, p: [f64; 2], hint: f64, max_travel: f64) -> Option<Projection> {
+        let found = self.find_foot(p, hint, max_travel)?;
+        match found.settled {
+            Some(pr) if pr.s == found.s => Some(pr),
+            _ => self.foot(found.piece, found.s, p),
+        }
+    }
+
+    /// The station and offset of [`ReferenceLine::project_local`]'s foot point, without its
+    /// frame: on an arc from the distance to the centre, one square root instead of the
+    /// frame's four sines and cosines. The offset agrees with `project_local`'s to round-off
+    /// times the radius (arcs of radius up to 10 km; beyond, and on clothoids, it is that
+    /// projection's), for tests that only compare offsets with bounds.
+    pub fn station_offset(&self, p: [f64; 2], hint: f64, max_travel: f64) -> Option<(f64, f64)> {
+        let found = self.find_foot(p, hint, max_travel)?;
+        if let Some(pr) = found.settled.filter(|pr| pr.s == found.s) {
+            return Some((pr.s, pr.e));
+        }
+        if let Piece::Segment(i) = found.piece {
+            let seg = &self.segments[i];
+            if seg.is_curved() && seg.k0 == seg.k1 && seg.k0.abs() >= 1e-4 {
+                // p - c = (1 - e k) (sin, -cos)(theta) / k about the centre c.
+                let k = seg.k0;
+                let [cx, cy] = seg.arc_centre();
+                let d = (k * (p[0] - cx)).hypot(k * (p[1] - cy));
+                return (d > 0.0).then_some((found.s, (1.0 - d) / k));
+            }
+        }
+        self.foot(found.piece, found.s, p).map(|pr| (pr.s, pr.e))
+    }
+
+    /// The search of [`ReferenceLine::project_local`]: the piece holding the foot point, its
+    /// station, and the projection when the search computed it on the way.
+    fn find_foot(&self, p: [f64; 2], hint: f64, max_travel: f64) -> Option<FootSearch> {
         let mut s = hint;
         let mut piece = self.piece_of(s);
         let mut came_from = None;
@@ -345,10 +378,11 @@ impl ReferenceLine {
                 sf
             };
             if inside || (next.is_some() && next == came_from) {
-                return match settled {
-                    Some(pr) if pr.s == sf => Some(pr),
-                    _ => self.foot(piece, sf, p),
-                };
+                return Some(FootSearch {
+                    piece,
+                    s: sf,
+                    settled,
+                });
             }
             let next = next?;
             s = if sf < lo { lo } else { hi };
@@ -566,6 +600,14 @@ enum Piece {
     Start,
     Segment(usize),
     End,
+}
+
+/// Where a local search found the foot point: its piece and station, and its projection when
+/// the search already computed it (a clothoid's Newton iteration ends with it).
+struct FootSearch {
+    piece: Piece,
+    s: f64,
+    settled: Option<Projection>,
 }
 
 /// The arc length of the foot point of `p` on the straight line through `f` (at arc length
