@@ -76,10 +76,10 @@ impl Model {
         f
     }
 
-    /// Right-hand side and its Jacobian with respect to `(z, kappa)`, for `NZ` states
-    /// (`NC = NZ + 1` columns, the last one `kappa`'s).
+    /// Right-hand side and, when `JAC` (else it stays zero), its Jacobian with respect to
+    /// `(z, kappa)`, for `NZ` states (`NC = NZ + 1` columns, the last one `kappa`'s).
     #[inline]
-    fn rhs_jac<const NZ: usize, const NC: usize>(
+    fn rhs_jac<const NZ: usize, const NC: usize, const JAC: bool>(
         &self,
         z: &[f64; NZ],
         kappa: f64,
@@ -93,11 +93,13 @@ impl Model {
         let mut jac = [[0.0; NC]; NZ];
         f[0] = d * tn;
         f[1] = r * kappa - kg;
-        jac[0][0] = -kg * tn;
-        jac[0][1] = d / (cp * cp);
-        jac[1][0] = -kg * kappa / cp;
-        jac[1][1] = r * kappa * tn;
-        jac[1][NZ] = r;
+        if JAC {
+            jac[0][0] = -kg * tn;
+            jac[0][1] = d / (cp * cp);
+            jac[1][0] = -kg * kappa / cp;
+            jac[1][1] = r * kappa * tn;
+            jac[1][NZ] = r;
+        }
         // v, w and their derivatives with respect to (beta_1.., kappa), in state columns.
         let (mut v, mut w) = (1.0, kappa);
         let mut dv = [0.0; NC];
@@ -111,68 +113,46 @@ impl Model {
             let b = q * cb * w;
             let g = w - a - b;
             f[col] = r * g;
-            jac[col][0] = -kg * g / cp;
-            jac[col][1] = r * g * tn;
-            let mut da = [0.0; NC];
-            let mut db = [0.0; NC];
-            for c in 2..NC {
-                da[c] = dv[c] * sb / l;
-                db[c] = q * cb * dw[c];
-            }
-            da[col] += v * cb / l;
-            db[col] -= q * sb * w;
-            for c in 2..NC {
-                jac[col][c] = r * (dw[c] - da[c] - db[c]);
+            if JAC {
+                jac[col][0] = -kg * g / cp;
+                jac[col][1] = r * g * tn;
+                let mut da = [0.0; NC];
+                let mut db = [0.0; NC];
+                for c in 2..NC {
+                    da[c] = dv[c] * sb / l;
+                    db[c] = q * cb * dw[c];
+                }
+                da[col] += v * cb / l;
+                db[col] -= q * sb * w;
+                for c in 2..NC {
+                    jac[col][c] = r * (dw[c] - da[c] - db[c]);
+                }
+                for c in 2..NC {
+                    let dvn = dv[c] * cb - m * dw[c] * sb;
+                    dw[c] = da[c] + db[c];
+                    dv[c] = dvn;
+                }
+                dv[col] += -v * sb - m * w * cb;
             }
             let v_next = v * cb - m * w * sb;
-            for c in 2..NC {
-                let dvn = dv[c] * cb - m * dw[c] * sb;
-                dw[c] = da[c] + db[c];
-                dv[c] = dvn;
-            }
-            dv[col] += -v * sb - m * w * cb;
             w = a + b;
             v = v_next;
         }
         (f, jac)
     }
 
-    /// Integrates from `s` over `ds` with `kappa` held.
+    /// Integrates from `s` over `ds` with `kappa` held: the state of [`Model::step_jac`], bit
+    /// for bit, without the Jacobian.
     pub fn step(&self, line: &ReferenceLine, s: f64, ds: f64, z: &State, kappa: f64) -> State {
-        let mut z = *z;
-        let end = s + ds;
-        let mut a = s;
-        while a < end {
-            let b = line.next_joint(a).min(end);
-            let n = ((b - a) / MAX_SUBSTEP).ceil().max(1.0) as usize;
-            let h = (b - a) / n as f64;
-            let mid = 0.5 * (a + b);
-            for k in 0..n {
-                let s0 = a + k as f64 * h;
-                z = self.rk4(line, s0, h, mid, &z, kappa);
+        match self.nz() {
+            2 => self.step_sized::<2, 3, false>(line, s, ds, z, kappa).0,
+            3 => self.step_sized::<3, 4, false>(line, s, ds, z, kappa).0,
+            4 => self.step_sized::<4, 5, false>(line, s, ds, z, kappa).0,
+            _ => {
+                self.step_sized::<MAX_NZ, { MAX_NZ + 1 }, false>(line, s, ds, z, kappa)
+                    .0
             }
-            a = b;
         }
-        z
-    }
-
-    #[inline]
-    fn rk4(&self, line: &ReferenceLine, s0: f64, h: f64, mid: f64, z: &State, u: f64) -> State {
-        let kg0 = line.kappa_on_piece(s0, mid);
-        let kgm = line.kappa_on_piece(s0 + 0.5 * h, mid);
-        let kg1 = line.kappa_on_piece(s0 + h, mid);
-        let k1 = self.rhs(z, u, kg0);
-        let z2 = add(z, &k1, 0.5 * h);
-        let k2 = self.rhs(&z2, u, kgm);
-        let z3 = add(z, &k2, 0.5 * h);
-        let k3 = self.rhs(&z3, u, kgm);
-        let z4 = add(z, &k3, h);
-        let k4 = self.rhs(&z4, u, kg1);
-        let mut out = *z;
-        for i in 0..self.nz() {
-            out[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        out
     }
 
     /// Integrates like [`Model::step`] and returns the exact Jacobian of the step.
@@ -187,15 +167,19 @@ impl Model {
         // Sized per state dimension: the loops unroll and skip the padding (the same
         // arithmetic in the same order as for any size, so the results are too).
         match self.nz() {
-            2 => self.step_jac_sized::<2, 3>(line, s, ds, z, kappa),
-            3 => self.step_jac_sized::<3, 4>(line, s, ds, z, kappa),
-            4 => self.step_jac_sized::<4, 5>(line, s, ds, z, kappa),
-            _ => self.step_jac_sized::<MAX_NZ, { MAX_NZ + 1 }>(line, s, ds, z, kappa),
+            2 => self.step_sized::<2, 3, true>(line, s, ds, z, kappa),
+            3 => self.step_sized::<3, 4, true>(line, s, ds, z, kappa),
+            4 => self.step_sized::<4, 5, true>(line, s, ds, z, kappa),
+            _ => self.step_sized::<MAX_NZ, { MAX_NZ + 1 }, true>(line, s, ds, z, kappa),
         }
     }
 
-    /// [`Model::step_jac`] for `NZ` states (`NC = NZ + 1` Jacobian columns).
-    fn step_jac_sized<const NZ: usize, const NC: usize>(
+    /// The step for `NZ` states, with its Jacobian (`NC = NZ + 1` columns) when `JAC`. The
+    /// state's arithmetic is the same either way, so [`Model::step`] and
+    /// [`Model::step_jac`] agree bit for bit (an SQP may evaluate a trial step without its
+    /// Jacobian and still accept exactly the iterate it would have had with it); without
+    /// `JAC` the sensitivity arithmetic is left out.
+    fn step_sized<const NZ: usize, const NC: usize, const JAC: bool>(
         &self,
         line: &ReferenceLine,
         s: f64,
@@ -222,26 +206,27 @@ impl Model {
                 let kgm = line.kappa_on_piece(s0 + 0.5 * h, mid);
                 let kg1 = line.kappa_on_piece(s0 + h, mid);
                 // Stage values and their sensitivities dK = J_z dZ + J_u e_kappa.
-                let (k1, j1) = self.rhs_jac::<NZ, NC>(&z, kappa, kg0);
-                let d1 = chain(&j1, &jac);
+                let (k1, j1) = self.rhs_jac::<NZ, NC, JAC>(&z, kappa, kg0);
                 let z2 = add(&z, &k1, 0.5 * h);
-                let s2 = add_mat(&jac, &d1, 0.5 * h);
-                let (k2, j2) = self.rhs_jac::<NZ, NC>(&z2, kappa, kgm);
-                let d2 = chain(&j2, &s2);
+                let (k2, j2) = self.rhs_jac::<NZ, NC, JAC>(&z2, kappa, kgm);
                 let z3 = add(&z, &k2, 0.5 * h);
-                let s3 = add_mat(&jac, &d2, 0.5 * h);
-                let (k3, j3) = self.rhs_jac::<NZ, NC>(&z3, kappa, kgm);
-                let d3 = chain(&j3, &s3);
+                let (k3, j3) = self.rhs_jac::<NZ, NC, JAC>(&z3, kappa, kgm);
                 let z4 = add(&z, &k3, h);
-                let s4 = add_mat(&jac, &d3, h);
-                let (k4, j4) = self.rhs_jac::<NZ, NC>(&z4, kappa, kg1);
-                let d4 = chain(&j4, &s4);
+                let (k4, j4) = self.rhs_jac::<NZ, NC, JAC>(&z4, kappa, kg1);
+                if JAC {
+                    let d1 = chain(&j1, &jac);
+                    let d2 = chain(&j2, &add_mat(&jac, &d1, 0.5 * h));
+                    let d3 = chain(&j3, &add_mat(&jac, &d2, 0.5 * h));
+                    let d4 = chain(&j4, &add_mat(&jac, &d3, h));
+                    for i in 0..NZ {
+                        for c in 0..NC {
+                            jac[i][c] +=
+                                h / 6.0 * (d1[i][c] + 2.0 * d2[i][c] + 2.0 * d3[i][c] + d4[i][c]);
+                        }
+                    }
+                }
                 for i in 0..NZ {
                     z[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-                    for c in 0..NC {
-                        jac[i][c] +=
-                            h / 6.0 * (d1[i][c] + 2.0 * d2[i][c] + 2.0 * d3[i][c] + d4[i][c]);
-                    }
                 }
             }
             a = b;

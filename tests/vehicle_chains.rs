@@ -575,13 +575,16 @@ fn curvy_line() -> ReferenceLine {
 }
 
 /// Worst error of `step_jac` against central differences of `step`, relative to
-/// `1 + |fd|`; also checks the padding of the state and of the Jacobian stays zero.
+/// `1 + |fd|`; also checks that the two give the same state and that the padding of the state
+/// and of the Jacobian stays zero.
 fn step_jac_error(model: &Model, line: &ReferenceLine, s: f64, ds: f64, z: &State, u: f64) -> f64 {
     let nz = model.nz();
     let (z1, jac) = model.step_jac(line, s, ds, z, u);
     let plain = model.step(line, s, ds, z, u);
     for r in 0..MAX_NZ {
-        assert!((z1[r] - plain[r]).abs() < 1e-14, "step_jac's state differs");
+        // Bit for bit: the SQP evaluates a step it will not linearise around without the
+        // Jacobian and must find the same iterate.
+        assert_eq!(z1[r], plain[r], "step_jac's state differs from step's");
         if r >= nz {
             assert_eq!(z1[r], 0.0, "padding of the state");
             assert!(jac[r].iter().all(|&x| x == 0.0), "padding row {r}");

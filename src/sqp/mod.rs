@@ -341,12 +341,17 @@ impl<'a> Sqp<'a> {
 
     fn evaluate(&mut self, which: Which, kappas: &[f64]) {
         let te = Instant::now();
+        // A step tried in the last iteration allowed is never linearised around: its
+        // evaluation leaves out the step Jacobians (the values are the same bit for bit, see
+        // `Model::step`). One iteration per replan (real-time iteration) saves them in every
+        // cycle.
+        let linearise = which == Which::Current || self.iterations < self.settings.max_iterations;
         let ev = match which {
             Which::Current => &mut self.ev,
             Which::Trial => &mut self.trial,
             Which::Correction => &mut self.soc,
         };
-        self.evaluator.evaluate(kappas, true, ev);
+        self.evaluator.evaluate(kappas, linearise, ev);
         self.last_eval_s = te.elapsed().as_secs_f64();
         self.eval_time += self.last_eval_s;
     }
@@ -758,7 +763,7 @@ impl<'a> Sqp<'a> {
 }
 
 /// Which of the SQP's evaluations a rollout goes into.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Which {
     Current,
     Trial,
