@@ -156,8 +156,8 @@ pub struct Corridor {
     pub(crate) vertices: Vec<ObstacleVertex>,
     margin: f64,
     /// Range-query tables of the bounds: the smallest upper and the largest lower bound.
-    upper_table: RangeTable,
-    lower_table: RangeTable,
+    upper_table: RangeTable<Least>,
+    lower_table: RangeTable<Greatest>,
 }
 
 /// Grid step of the corridor, m.
@@ -224,8 +224,8 @@ impl Corridor {
             // the foot of a ramp it has a corner): bound each point by the narrowest width
             // within one point spacing, so that the side between two points stays inside too
             // (constant widths are unchanged by this).
-            upper = window_extreme(&upper, w, f64::min);
-            lower = window_extreme(&lower, w, f64::max);
+            upper = window_extreme::<Least>(&upper, w);
+            lower = window_extreme::<Greatest>(&lower, w);
         }
         let mut upper_src = vec![None; n];
         let mut lower_src = vec![None; n];
@@ -290,8 +290,8 @@ impl Corridor {
         }
         vertices.sort_by(|a, b| a.s.total_cmp(&b.s));
         Corridor {
-            upper_table: RangeTable::new(&upper, f64::min),
-            lower_table: RangeTable::new(&lower, f64::max),
+            upper_table: RangeTable::new(&upper),
+            lower_table: RangeTable::new(&lower),
             s_lo,
             h: GRID,
             upper,
@@ -562,14 +562,44 @@ const RANGE_LEVELS: usize = 8;
 /// it once per group of body points and sample, where a scan of the grid points was a third
 /// of the evaluation's own time.
 #[derive(Debug, Clone)]
-struct RangeTable {
-    /// `levels[l][j]`: `op` over `v[j .. j + 2^l]` (clipped to the end); level 0 is `v`.
+struct RangeTable<E> {
+    /// `levels[l][j]`: the extreme over `v[j .. j + 2^l]` (clipped to the end); level 0 is
+    /// `v`.
     levels: Vec<Vec<f64>>,
-    op: fn(f64, f64) -> f64,
+    extreme: std::marker::PhantomData<E>,
 }
 
-impl RangeTable {
-    fn new(v: &[f64], op: fn(f64, f64) -> f64) -> RangeTable {
+/// The extreme a [`RangeTable`] or [`window_extreme`] keeps, as a type, so that the
+/// comparisons inline: the evaluator queries the tables for every group of body points and
+/// sample, and a drive cycle builds them for every window.
+trait Extreme {
+    fn of(a: f64, b: f64) -> f64;
+}
+
+/// The smaller of two values (`f64::min`).
+#[derive(Debug, Clone)]
+struct Least;
+
+/// The larger of two values (`f64::max`).
+#[derive(Debug, Clone)]
+struct Greatest;
+
+impl Extreme for Least {
+    #[inline]
+    fn of(a: f64, b: f64) -> f64 {
+        a.min(b)
+    }
+}
+
+impl Extreme for Greatest {
+    #[inline]
+    fn of(a: f64, b: f64) -> f64 {
+        a.max(b)
+    }
+}
+
+impl<E: Extreme> RangeTable<E> {
+    fn new(v: &[f64]) -> RangeTable<E> {
         let mut levels = vec![v.to_vec()];
         for l in 1..=RANGE_LEVELS {
             let half = 1 << (l - 1);
@@ -579,16 +609,19 @@ impl RangeTable {
             let prev = &levels[l - 1];
             let next = (0..v.len())
                 .map(|j| match prev.get(j + half) {
-                    Some(&x) => op(prev[j], x),
+                    Some(&x) => E::of(prev[j], x),
                     None => prev[j],
                 })
                 .collect();
             levels.push(next);
         }
-        RangeTable { levels, op }
+        RangeTable {
+            levels,
+            extreme: std::marker::PhantomData,
+        }
     }
 
-    /// `op` over `v[a ..= b]` (`a <= b < v.len()`).
+    /// The extreme over `v[a ..= b]` (`a <= b < v.len()`).
     fn query(&self, a: usize, b: usize) -> f64 {
         let top = self.levels.len() - 1;
         let run = 1usize << top;
@@ -596,40 +629,40 @@ impl RangeTable {
         let mut a = a;
         // Whole runs of the top level first, then the rest as two overlapping lookups.
         while b + 1 - a > run {
-            acc = (self.op)(acc, self.levels[top][a]);
+            acc = E::of(acc, self.levels[top][a]);
             a += run;
         }
         let l = (usize::BITS - 1 - (b + 1 - a).leading_zeros()) as usize;
-        let x = (self.op)(self.levels[l][a], self.levels[l][b + 1 - (1 << l)]);
-        (self.op)(acc, x)
+        let x = E::of(self.levels[l][a], self.levels[l][b + 1 - (1 << l)]);
+        E::of(acc, x)
     }
 }
 
-/// `out[j] = op` over `v[j - w ..= j + w]` (clipped to the ends), in linear time (van Herk
-/// and Gil-Werman): in blocks of `2w + 1` entries, the running extremes from each block's
-/// start and from its end; a window spans at most two blocks and is the extreme of the
-/// first one's tail and the second one's head. (A scan of every window was the largest cost
+/// `out[j]`: the extreme over `v[j - w ..= j + w]` (clipped to the ends), in linear time
+/// (van Herk and Gil-Werman): in blocks of `2w + 1` entries, the running extremes from each
+/// block's start and from its end; a window spans at most two blocks and is the extreme of
+/// the first one's tail and the second one's head. (A scan of every window was the largest cost
 /// of building a drive cycle's corridor.)
-fn window_extreme(v: &[f64], w: usize, op: fn(f64, f64) -> f64) -> Vec<f64> {
+fn window_extreme<E: Extreme>(v: &[f64], w: usize) -> Vec<f64> {
     let n = v.len();
     let k = 2 * w + 1;
     let mut head = v.to_vec();
     for j in 1..n {
         if j % k != 0 {
-            head[j] = op(head[j - 1], v[j]);
+            head[j] = E::of(head[j - 1], v[j]);
         }
     }
     let mut tail = v.to_vec();
     for j in (0..n.saturating_sub(1)).rev() {
         if (j + 1) % k != 0 {
-            tail[j] = op(tail[j + 1], v[j]);
+            tail[j] = E::of(tail[j + 1], v[j]);
         }
     }
     (0..n)
         .map(|j| {
             let (a, b) = (j.saturating_sub(w), (j + w).min(n - 1));
             if a / k != b / k {
-                op(tail[a], head[b])
+                E::of(tail[a], head[b])
             } else if a % k == 0 {
                 // A window within one block starts at the block's start (the first block's
                 // windows clipped at 0) or ends at the end of the vector.
@@ -653,8 +686,8 @@ mod tests {
         let v: Vec<f64> = (0..1000)
             .map(|j| ((j * 7919) % 613) as f64 - 300.0)
             .collect();
-        let t_min = RangeTable::new(&v, f64::min);
-        let t_max = RangeTable::new(&v, f64::max);
+        let t_min = RangeTable::<Least>::new(&v);
+        let t_max = RangeTable::<Greatest>::new(&v);
         for (a, b) in [
             (0, 0),
             (3, 4),
@@ -674,7 +707,7 @@ mod tests {
                 scan.iter().copied().fold(f64::NEG_INFINITY, f64::max)
             );
         }
-        let short = RangeTable::new(&[2.0], f64::min);
+        let short = RangeTable::<Least>::new(&[2.0]);
         assert_eq!(short.query(0, 0), 2.0);
     }
 
@@ -685,17 +718,26 @@ mod tests {
         for n in [1usize, 2, 5, 40, 41, 97] {
             let v: Vec<f64> = (0..n).map(|j| ((j * 37) % 11) as f64 - 5.0).collect();
             for w in [0usize, 1, 3, 20, 50] {
-                for op in [f64::min as fn(f64, f64) -> f64, f64::max] {
-                    let scan: Vec<f64> = (0..n)
+                let scan = |op: fn(f64, f64) -> f64| -> Vec<f64> {
+                    (0..n)
                         .map(|j| {
                             v[j.saturating_sub(w)..=(j + w).min(n - 1)]
                                 .iter()
                                 .copied()
                                 .fold(v[j], op)
                         })
-                        .collect();
-                    assert_eq!(window_extreme(&v, w, op), scan, "n {n}, w {w}");
-                }
+                        .collect()
+                };
+                assert_eq!(
+                    window_extreme::<Least>(&v, w),
+                    scan(f64::min),
+                    "n {n}, w {w}"
+                );
+                assert_eq!(
+                    window_extreme::<Greatest>(&v, w),
+                    scan(f64::max),
+                    "n {n}, w {w}"
+                );
             }
         }
     }
