@@ -8,7 +8,7 @@ use crate::error::{short, Error, Result};
 use crate::ocp::{Obstacle, Problem};
 use crate::pipeline::{self, Checked, Outcome};
 use crate::plan::Plan;
-use crate::qp::{QpBackend, QpChoice};
+use crate::qp::{IpmSettings, QpBackend, QpChoice};
 use crate::sqp::{self, clamp_step, Settings, Start, Workspace};
 use crate::verify::{self, CheckReport, CheckScope};
 use std::time::Instant;
@@ -21,6 +21,9 @@ pub struct PlannerSettings {
     pub sqp: Settings,
     /// The QP backend.
     pub qp: QpChoice,
+    /// The interior-point method's settings (with [`QpChoice::Riccati`]): by default
+    /// [`IpmSettings::replanning`], without centrality correctors.
+    pub ipm: IpmSettings,
     /// Length of the window a replan plans, m (cut at the road's end).
     pub window: f64,
     /// Real-time iteration: a replan that has a previous plan takes one SQP iteration from
@@ -43,6 +46,7 @@ impl Default for PlannerSettings {
         PlannerSettings {
             sqp: Settings::default(),
             qp: QpChoice::default(),
+            ipm: IpmSettings::replanning(),
             window: 60.0,
             rti: false,
             verify_ahead: None,
@@ -64,6 +68,7 @@ impl PlannerSettings {
             }
         };
         distance("settings.window", self.window)?;
+        self.ipm.validate("settings.ipm")?;
         if let Some(d) = self.verify_ahead {
             distance("settings.verify_ahead", d)?;
         }
@@ -102,7 +107,7 @@ impl Planner {
     /// A planner of `problem` (the whole road, from its start state) with `settings`.
     pub fn new(problem: Problem, settings: PlannerSettings) -> Result<Planner> {
         settings.validate()?;
-        let backend = settings.qp.backend();
+        let backend = settings.qp.backend_with(&settings.ipm);
         Ok(Planner {
             problem,
             settings,
@@ -127,8 +132,8 @@ impl Planner {
     /// deadline, then sets one for the cycles on the move.
     pub fn set_settings(&mut self, settings: PlannerSettings) -> Result<()> {
         settings.validate()?;
-        if settings.qp != self.settings.qp {
-            self.backend = settings.qp.backend();
+        if settings.qp != self.settings.qp || settings.ipm != self.settings.ipm {
+            self.backend = settings.qp.backend_with(&settings.ipm);
         }
         self.settings = settings;
         Ok(())

@@ -7,6 +7,7 @@ use tractrix::model::{self, MAX_NZ};
 use tractrix::ocp::{Objective, Obstacle, Problem};
 use tractrix::pipeline::{self, PlanStatus};
 use tractrix::planner::{check_stretch, Planner, PlannerSettings};
+use tractrix::qp::IpmSettings;
 use tractrix::road::RoadFrame;
 use tractrix::scenario::{builtin, Scenario};
 use tractrix::sqp::Settings;
@@ -133,9 +134,13 @@ fn toml_errors_come_from_the_builder() {
 #[test]
 fn plan_equals_the_pipeline() {
     let p = uturn(0.2);
-    let mut planner = Planner::new(p.clone(), PlannerSettings::default()).unwrap();
+    let settings = PlannerSettings::default();
+    let mut planner = Planner::new(p.clone(), settings.clone()).unwrap();
     let a = planner.plan();
-    let b = pipeline::run(&p, &Settings::default());
+    // The pipeline with the planner's interior-point settings (a plan's differ: see
+    // `replan_equals_a_fresh_plan_of_the_same_window` for the optimum under both).
+    let mut backend = settings.qp.backend_with(&settings.ipm);
+    let b = pipeline::run_with(&p, &Settings::default(), backend.as_mut(), &mut |_| {});
     assert_eq!(a.checked.status, PlanStatus::Optimal);
     assert!(a.checked.verified);
     assert_eq!(a.checked.solution.kappas, b.checked.solution.kappas);
@@ -252,6 +257,46 @@ fn replan_errors_are_named() {
         field_of(Planner::new(p.clone(), bad).err().unwrap()),
         "settings.window"
     );
+    for (ipm, field) in [
+        (
+            IpmSettings {
+                tolerance: -1.0,
+                ..IpmSettings::replanning()
+            },
+            "settings.ipm.tolerance",
+        ),
+        (
+            IpmSettings {
+                reduced_tolerance: f64::NAN,
+                ..IpmSettings::replanning()
+            },
+            "settings.ipm.reduced_tolerance",
+        ),
+        (
+            IpmSettings {
+                reduction_gap: -0.1,
+                ..IpmSettings::replanning()
+            },
+            "settings.ipm.reduction_gap",
+        ),
+        (
+            IpmSettings {
+                max_iter: 0,
+                ..IpmSettings::replanning()
+            },
+            "settings.ipm.max_iter",
+        ),
+    ] {
+        let bad = PlannerSettings {
+            ipm,
+            ..PlannerSettings::default()
+        };
+        assert_eq!(
+            field_of(Planner::new(p.clone(), bad.clone()).err().unwrap()),
+            field
+        );
+        assert_eq!(field_of(planner.set_settings(bad).unwrap_err()), field);
+    }
     let e = planner
         .set_obstacles(vec![Obstacle {
             polygon: vec![[0.0, 0.0]],

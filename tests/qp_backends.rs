@@ -19,9 +19,16 @@ const TIGHT: f64 = 1e-11;
 
 /// The Riccati backend solving to `TIGHT` (no early stop on the reduction's scale).
 fn tight_riccati() -> RiccatiBackend {
+    tight_riccati_with(IpmSettings::default().centrality_correctors)
+}
+
+/// [`tight_riccati`] with `correctors` centrality correctors per iteration (a planner's
+/// replans take none: `IpmSettings::replanning`).
+fn tight_riccati_with(correctors: u32) -> RiccatiBackend {
     RiccatiBackend::with_settings(IpmSettings {
         tolerance: TIGHT,
         reduction_gap: 0.0,
+        centrality_correctors: correctors,
         ..IpmSettings::default()
     })
 }
@@ -243,6 +250,18 @@ fn obstacles_j3_qps_match_clarabel() {
     );
 }
 
+/// The settings a planner replans with, on the QPs where the correctors are most used.
+#[test]
+fn obstacles_j3_qps_match_clarabel_without_centrality_correctors() {
+    same_qps_with(
+        "paper-obstacles",
+        Objective::WeightedCentering,
+        ObstacleModel::Dilated,
+        tight_riccati_with(IpmSettings::replanning().centrality_correctors),
+        NEARLY_LINEAR,
+    );
+}
+
 #[test]
 fn obstacles_exact_j2_qps_match_clarabel() {
     // Clearance rows at poses between samples read the stage's input too (`Rows::gu`).
@@ -344,22 +363,30 @@ fn random_qp(n: usize, nz: usize, epigraph: bool, rows: usize, r: &[f64]) -> Sta
 }
 
 /// Solves `qp` with both backends: `None` when Clarabel does not solve it, else whether the
-/// Riccati backend solves it too, to a usable status and Clarabel's optimal value.
+/// Riccati backend solves it too, to a usable status and Clarabel's optimal value, with and
+/// without centrality correctors.
 fn riccati_vs_clarabel(qp: &StageQp) -> Option<Result<(), String>> {
     let (mut a, mut b) = (StageSolution::default(), StageSolution::default());
     if tight_clarabel().solve(qp, &mut a, None) != QpStatus::Solved {
         return None;
     }
-    let mut riccati = tight_riccati();
-    let sr = riccati.solve(qp, &mut b, None);
-    let (oa, ob) = (qp.objective(&a), qp.objective(&b));
-    Some(if !sr.is_usable() {
-        Err(format!("{sr:?} ({:?})", riccati.last_failure()))
-    } else if (oa - ob).abs() > 1e-7 * (1.0 + oa.abs()) {
-        Err(format!("{sr:?}: {oa} vs {ob}"))
-    } else {
-        Ok(())
-    })
+    let oa = qp.objective(&a);
+    for correctors in [0, IpmSettings::default().centrality_correctors] {
+        let mut riccati = tight_riccati_with(correctors);
+        let sr = riccati.solve(qp, &mut b, None);
+        let ob = qp.objective(&b);
+        if !sr.is_usable() {
+            return Some(Err(format!(
+                "{correctors} correctors: {sr:?} ({:?})",
+                riccati.last_failure()
+            )));
+        } else if (oa - ob).abs() > 1e-7 * (1.0 + oa.abs()) {
+            return Some(Err(format!(
+                "{correctors} correctors: {sr:?}: {oa} vs {ob}"
+            )));
+        }
+    }
+    Some(Ok(()))
 }
 
 proptest! {

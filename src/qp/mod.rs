@@ -69,9 +69,15 @@ impl QpChoice {
 
     /// A fresh backend of this kind.
     pub fn backend(self) -> Box<dyn QpBackend + Send> {
+        self.backend_with(&IpmSettings::default())
+    }
+
+    /// A fresh backend of this kind, the interior-point method with `ipm` (Clarabel keeps
+    /// its own settings).
+    pub fn backend_with(self, ipm: &IpmSettings) -> Box<dyn QpBackend + Send> {
         match self {
             QpChoice::Clarabel => Box::new(ClarabelBackend::default()),
-            QpChoice::Riccati => Box::new(RiccatiBackend::default()),
+            QpChoice::Riccati => Box::new(RiccatiBackend::with_settings(ipm.clone())),
         }
     }
 }

@@ -27,10 +27,10 @@ const START_MU: f64 = 1e-3;
 /// Barrier parameter of a warm start relative to the last objective, per pair.
 const WARM_GAP: f64 = 1e-4;
 
-/// Gondzio's centrality correctors per iteration, at most; each aims at a step longer by
-/// `CENTRALITY_STRETCH` and is kept when it gains at least `CENTRALITY_GAIN` of that, pulling
-/// the complementarity products into `[BETA_MIN, BETA_MAX]` times the centring target.
-const CENTRALITY_CORRECTORS: usize = 2;
+/// Gondzio's centrality correctors (up to `IpmSettings::centrality_correctors` per iteration):
+/// each aims at a step longer by `CENTRALITY_STRETCH` and is kept when it gains at least
+/// `CENTRALITY_GAIN` of that, pulling the complementarity products into
+/// `[BETA_MIN, BETA_MAX]` times the centring target.
 const CENTRALITY_STRETCH: f64 = 0.2;
 const CENTRALITY_GAIN: f64 = 0.1;
 const BETA_MIN: f64 = 0.1;
@@ -822,13 +822,15 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
     }
 
     /// One predictor-corrector iteration, the complementarity target no lower than `floor`
-    /// on average, with one refinement step when `refine`.
+    /// on average, with up to `correctors` centrality correctors (none when careful) and one
+    /// refinement step when `refine`.
     pub fn iterate(
         &mut self,
         qp: &StageQp,
         refine: bool,
         floor: f64,
         stepping: Stepping,
+        correctors: usize,
     ) -> Result<Progress, Fault> {
         let bl = Blocks::<NZ>::of(qp);
         self.weights(qp);
@@ -853,7 +855,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             self.backward(qp, &bl, Rhs::Centring(target), false)?;
             roll = self.forward(qp, &bl, Rhs::Centring(target))?;
         }
-        let correctors = if careful { 0 } else { CENTRALITY_CORRECTORS };
+        let correctors = if careful { 0 } else { correctors };
         for _ in 0..correctors {
             if roll.alpha >= 1.0 {
                 break;

@@ -65,6 +65,56 @@ pub struct IpmSettings {
     /// and near the optimum the steps stay inside the trust region). Else the interior-point
     /// method runs as usual.
     pub try_unconstrained: bool,
+    /// Gondzio's centrality correctors tried per iteration (each kept only when it lengthens
+    /// the step). Each costs a backward and a forward pass over the rows, about what the
+    /// iteration itself costs, since a stage's factorisation is small beside its rows. Whole
+    /// plans keep 2, the setting they were validated with; a [`crate::planner::Planner`]
+    /// replans with none (see [`IpmSettings::replanning`]).
+    pub centrality_correctors: u32,
+}
+
+impl IpmSettings {
+    /// The settings of a [`crate::planner::Planner`]: the defaults without centrality
+    /// correctors. Measured on the drive cases (docs/DRIVE.md): the same driven paths on wide
+    /// lanes, and on the obstacle course 10 % fewer instructions per real-time-iteration
+    /// cycle and 20 % fewer without real-time iteration, where the correctors cost more passes
+    /// than they save iterations. (Whole plans keep them: without them two of the
+    /// obstacle-course plans end in other local optima.)
+    pub fn replanning() -> IpmSettings {
+        IpmSettings {
+            centrality_correctors: 0,
+            ..IpmSettings::default()
+        }
+    }
+
+    /// Checks the values; the error names the field as `{prefix}.{field}`.
+    pub fn validate(&self, prefix: &str) -> crate::Result<()> {
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(crate::Error::invalid(
+                    format!("{prefix}.{field}"),
+                    format!("must be a positive finite number, got {v}"),
+                ))
+            }
+        };
+        positive("tolerance", self.tolerance)?;
+        positive("reduced_tolerance", self.reduced_tolerance)?;
+        if !(self.reduction_gap.is_finite() && self.reduction_gap >= 0.0) {
+            return Err(crate::Error::invalid(
+                format!("{prefix}.reduction_gap"),
+                format!("must be a finite number >= 0, got {}", self.reduction_gap),
+            ));
+        }
+        if self.max_iter == 0 {
+            return Err(crate::Error::invalid(
+                format!("{prefix}.max_iter"),
+                "must be at least 1, got 0",
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl Default for IpmSettings {
@@ -77,6 +127,7 @@ impl Default for IpmSettings {
             warm_max_iter: 30,
             reduction_gap: 1e-3,
             try_unconstrained: true,
+            centrality_correctors: 2,
         }
     }
 }
@@ -428,7 +479,13 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
                 }
             }
         }
-        if let Progress::Stalled = k.iterate(qp, m.dual <= REFINE_FROM, floor, stepping)? {
+        if let Progress::Stalled = k.iterate(
+            qp,
+            m.dual <= REFINE_FROM,
+            floor,
+            stepping,
+            set.centrality_correctors as usize,
+        )? {
             break None;
         }
     };
