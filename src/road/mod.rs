@@ -122,6 +122,10 @@ pub struct ReferenceLine {
     length: f64,
     start: Frame,
     end: Frame,
+    /// `(sin, cos)` of the start's and the end's headings: every local search reads them
+    /// (the compiler hoisted their computation out of its loop, into every projection).
+    start_trig: (f64, f64),
+    end_trig: (f64, f64),
 }
 
 impl ReferenceLine {
@@ -154,6 +158,8 @@ impl ReferenceLine {
         ReferenceLine {
             segments,
             length,
+            start_trig: start.theta.sin_cos(),
+            end_trig: end.theta.sin_cos(),
             start,
             end,
         }
@@ -338,8 +344,8 @@ impl ReferenceLine {
             // Newton on a clothoid ends with the frame there computed (a clothoid's position is
             // a quadrature, the largest cost of projecting onto fitted map routes).
             let (sf, settled) = match piece {
-                Piece::Start => Some((line_foot(&self.start, 0.0, p), None)),
-                Piece::End => Some((line_foot(&self.end, self.length, p), None)),
+                Piece::Start => Some((line_foot(&self.start, self.start_trig, 0.0, p), None)),
+                Piece::End => Some((line_foot(&self.end, self.end_trig, self.length, p), None)),
                 Piece::Segment(i) => {
                     let seg = &self.segments[i];
                     if !seg.is_curved() {
@@ -482,13 +488,12 @@ impl ReferenceLine {
     fn frame_on(&self, piece: Piece, s: f64) -> Frame {
         match piece {
             Piece::Start | Piece::End => {
-                let (f, s_ref) = if piece == Piece::Start {
-                    (self.start, 0.0)
+                let (f, (sn, cs), s_ref) = if piece == Piece::Start {
+                    (self.start, self.start_trig, 0.0)
                 } else {
-                    (self.end, self.length)
+                    (self.end, self.end_trig, self.length)
                 };
                 let u = s - s_ref;
-                let (sn, cs) = f.theta.sin_cos();
                 Frame {
                     x: f.x + u * cs,
                     y: f.y + u * sn,
@@ -611,10 +616,9 @@ struct FootSearch {
 }
 
 /// The arc length of the foot point of `p` on the straight line through `f` (at arc length
-/// `s_ref`) along its heading.
+/// `s_ref`) along its heading, whose `(sin, cos)` is `trig`.
 #[inline]
-fn line_foot(f: &Frame, s_ref: f64, p: [f64; 2]) -> f64 {
-    let (sn, cs) = f.theta.sin_cos();
+fn line_foot(f: &Frame, (sn, cs): (f64, f64), s_ref: f64, p: [f64; 2]) -> f64 {
     s_ref + (p[0] - f.x) * cs + (p[1] - f.y) * sn
 }
 
