@@ -89,18 +89,18 @@ impl VehicleFrame {
     /// Poses from the road-aligned state.
     pub fn new(line: &ReferenceLine, v: &Vehicle, s: f64, z: &State) -> VehicleFrame {
         let f = line.frame(s);
-        let p = f.offset(z[0]);
+        let road_normal = f.normal();
         let lead = Pose {
-            x: p[0],
-            y: p[1],
+            x: f.x + z[0] * road_normal[0],
+            y: f.y + z[0] * road_normal[1],
             theta: f.theta + z[1],
         };
-        let poses = v.poses(lead, &z[2..]);
+        let (poses, trig) = v.poses_trig(lead, &z[2..]);
         VehicleFrame {
             s,
-            trig: poses.map(|p| p.theta.sin_cos()),
+            trig,
             poses,
-            road_normal: f.normal(),
+            road_normal,
             road_kappa: f.kappa,
             links: v.links(),
             units: v.units(),

@@ -218,22 +218,37 @@ impl Vehicle {
     /// `betas[j] = theta_{j+1} - theta_{j+2}`. Entries past [`Vehicle::units`] repeat the
     /// last unit.
     pub fn poses(&self, lead: Pose, betas: &[f64]) -> [Pose; MAX_UNITS] {
+        self.poses_trig(lead, betas).0
+    }
+
+    /// [`Vehicle::poses`] with `(sin, cos)` of each pose's heading, computed once each (the
+    /// poses need them too; entries past the last unit repeat it).
+    pub fn poses_trig(
+        &self,
+        lead: Pose,
+        betas: &[f64],
+    ) -> ([Pose; MAX_UNITS], [(f64, f64); MAX_UNITS]) {
         let mut out = [lead; MAX_UNITS];
+        let mut trig = [lead.theta.sin_cos(); MAX_UNITS];
         for (j, t) in self.trailers.iter().enumerate() {
             let ahead = out[j];
+            let (sa, ca) = trig[j];
             let theta = ahead.theta - betas[j];
-            let hx = ahead.x + t.hitch_offset * ahead.theta.cos();
-            let hy = ahead.y + t.hitch_offset * ahead.theta.sin();
+            let (st, ct) = theta.sin_cos();
+            let hx = ahead.x + t.hitch_offset * ca;
+            let hy = ahead.y + t.hitch_offset * sa;
             out[j + 1] = Pose {
-                x: hx - t.length * theta.cos(),
-                y: hy - t.length * theta.sin(),
+                x: hx - t.length * ct,
+                y: hy - t.length * st,
                 theta,
             };
+            trig[j + 1] = (st, ct);
         }
         for j in self.units()..MAX_UNITS {
             out[j] = out[self.units() - 1];
+            trig[j] = trig[self.units() - 1];
         }
-        out
+        (out, trig)
     }
 
     /// Checks every parameter; the error names the field and the value.
