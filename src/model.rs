@@ -199,12 +199,12 @@ impl Model {
             let b = line.next_joint(a).min(end);
             let n = ((b - a) / MAX_SUBSTEP).ceil().max(1.0) as usize;
             let h = (b - a) / n as f64;
-            let mid = 0.5 * (a + b);
+            let kappa_g = line.piece_curvature(0.5 * (a + b));
             for k in 0..n {
                 let s0 = a + k as f64 * h;
-                let kg0 = line.kappa_on_piece(s0, mid);
-                let kgm = line.kappa_on_piece(s0 + 0.5 * h, mid);
-                let kg1 = line.kappa_on_piece(s0 + h, mid);
+                let kg0 = kappa_g.at(s0);
+                let kgm = kappa_g.at(s0 + 0.5 * h);
+                let kg1 = kappa_g.at(s0 + h);
                 // Stage values and their sensitivities dK = J_z dZ + J_u e_kappa.
                 let (k1, j1) = self.rhs_jac::<NZ, NC, JAC>(&z, kappa, kg0);
                 let z2 = add(&z, &k1, 0.5 * h);

@@ -224,15 +224,16 @@ impl ReferenceLine {
         seg.kappa(s - seg.s0)
     }
 
-    /// Curvature at `s` of the piece that contains `inside`: integrators evaluate a
-    /// sub-interval that lies within one piece at its ends too, where `kappa(s)` would give
-    /// the neighbour's value.
-    pub fn kappa_on_piece(&self, s: f64, inside: f64) -> f64 {
-        if inside < 0.0 || inside > self.length {
-            return 0.0;
-        }
-        let seg = &self.segments[self.segment_index(inside)];
-        seg.kappa(s - seg.s0)
+    /// The curvature along the piece that contains `inside`, as a function of `s`:
+    /// integrators evaluate a sub-interval that lies within one piece at its ends too, where
+    /// `kappa(s)` would give the neighbour's value. Found once for all the sub-steps of a
+    /// piece.
+    pub fn piece_curvature(&self, inside: f64) -> PieceCurvature<'_> {
+        PieceCurvature(
+            (0.0..=self.length)
+                .contains(&inside)
+                .then(|| &self.segments[self.segment_index(inside)]),
+        )
     }
 
     /// Frame at arc length `s`, on the tangent extensions outside `[0, length]`.
@@ -596,6 +597,19 @@ impl Road {
             right.push(f.offset(-self.right_width(s)));
         }
         (left, right)
+    }
+}
+
+/// The curvature along one piece of a reference line ([`ReferenceLine::piece_curvature`]):
+/// a segment's, or zero on a tangent extension.
+#[derive(Debug, Clone, Copy)]
+pub struct PieceCurvature<'a>(Option<&'a Segment>);
+
+impl PieceCurvature<'_> {
+    /// The curvature at arc length `s` (the piece's formula continued beyond its ends).
+    #[inline]
+    pub fn at(&self, s: f64) -> f64 {
+        self.0.map_or(0.0, |seg| seg.kappa(s - seg.s0))
     }
 }
 
