@@ -144,15 +144,7 @@ impl Model {
     /// Integrates from `s` over `ds` with `kappa` held: the state of [`Model::step_jac`], bit
     /// for bit, without the Jacobian.
     pub fn step(&self, line: &ReferenceLine, s: f64, ds: f64, z: &State, kappa: f64) -> State {
-        match self.nz() {
-            2 => self.step_sized::<2, 3, false>(line, s, ds, z, kappa).0,
-            3 => self.step_sized::<3, 4, false>(line, s, ds, z, kappa).0,
-            4 => self.step_sized::<4, 5, false>(line, s, ds, z, kappa).0,
-            _ => {
-                self.step_sized::<MAX_NZ, { MAX_NZ + 1 }, false>(line, s, ds, z, kappa)
-                    .0
-            }
-        }
+        self.step_dispatch::<false>(line, s, ds, z, kappa).0
     }
 
     /// Integrates like [`Model::step`] and returns the exact Jacobian of the step.
@@ -164,13 +156,25 @@ impl Model {
         z: &State,
         kappa: f64,
     ) -> (State, StepJacobian) {
-        // Sized per state dimension: the loops unroll and skip the padding (the same
-        // arithmetic in the same order as for any size, so the results are too).
+        self.step_dispatch::<true>(line, s, ds, z, kappa)
+    }
+
+    /// [`Model::step_sized`] for this model's state dimension: the loops unroll and skip the
+    /// padding (the same arithmetic in the same order as for any size, so the results are
+    /// too).
+    fn step_dispatch<const JAC: bool>(
+        &self,
+        line: &ReferenceLine,
+        s: f64,
+        ds: f64,
+        z: &State,
+        kappa: f64,
+    ) -> (State, StepJacobian) {
         match self.nz() {
-            2 => self.step_sized::<2, 3, true>(line, s, ds, z, kappa),
-            3 => self.step_sized::<3, 4, true>(line, s, ds, z, kappa),
-            4 => self.step_sized::<4, 5, true>(line, s, ds, z, kappa),
-            _ => self.step_sized::<MAX_NZ, { MAX_NZ + 1 }, true>(line, s, ds, z, kappa),
+            2 => self.step_sized::<2, 3, JAC>(line, s, ds, z, kappa),
+            3 => self.step_sized::<3, 4, JAC>(line, s, ds, z, kappa),
+            4 => self.step_sized::<4, 5, JAC>(line, s, ds, z, kappa),
+            _ => self.step_sized::<MAX_NZ, { MAX_NZ + 1 }, JAC>(line, s, ds, z, kappa),
         }
     }
 
