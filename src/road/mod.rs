@@ -274,11 +274,10 @@ impl ReferenceLine {
             }
             // About the centre c: p(u) - c = (sin, -cos)(theta(u)) / k; its coordinates are
             // exact to round-off times the radius.
-            if seg.k0 == seg.k1 && seg.k0.abs() >= 1e-4 {
+            if let Some(c) = seg.near_centre() {
                 let k = seg.k0;
                 let theta = seg.theta(u);
                 let (sn, cs) = theta.sin_cos();
-                let c = seg.arc_centre();
                 let frame = Frame {
                     x: c[0] + sn / k,
                     y: c[1] - cs / k,
@@ -304,10 +303,7 @@ impl ReferenceLine {
     /// (`1 - e kappa <= 0`).
     pub fn project_local(&self, p: [f64; 2], hint: f64, max_travel: f64) -> Option<Projection> {
         let found = self.find_foot(p, hint, max_travel)?;
-        match found.settled {
-            Some(pr) if pr.s == found.s => Some(pr),
-            _ => self.foot(found.piece, found.s, p),
-        }
+        found.settled.or_else(|| self.foot(found.piece, found.s, p))
     }
 
     /// The station and offset of [`ReferenceLine::project_local`]'s foot point, without its
@@ -317,15 +313,14 @@ impl ReferenceLine {
     /// projection's), for tests that only compare offsets with bounds.
     pub fn station_offset(&self, p: [f64; 2], hint: f64, max_travel: f64) -> Option<(f64, f64)> {
         let found = self.find_foot(p, hint, max_travel)?;
-        if let Some(pr) = found.settled.filter(|pr| pr.s == found.s) {
+        if let Some(pr) = found.settled {
             return Some((pr.s, pr.e));
         }
         if let Piece::Segment(i) = found.piece {
             let seg = &self.segments[i];
-            if seg.is_curved() && seg.k0 == seg.k1 && seg.k0.abs() >= 1e-4 {
+            if let Some([cx, cy]) = seg.near_centre() {
                 // p - c = (1 - e k) (sin, -cos)(theta) / k about the centre c.
                 let k = seg.k0;
-                let [cx, cy] = seg.arc_centre();
                 let d = (k * (p[0] - cx)).hypot(k * (p[1] - cy));
                 return (d > 0.0).then_some((found.s, (1.0 - d) / k));
             }
@@ -388,7 +383,7 @@ impl ReferenceLine {
                 return Some(FootSearch {
                     piece,
                     s: sf,
-                    settled,
+                    settled: settled.filter(|pr| pr.s == sf),
                 });
             }
             let next = next?;
@@ -622,7 +617,7 @@ enum Piece {
 }
 
 /// Where a local search found the foot point: its piece and station, and its projection when
-/// the search already computed it (a clothoid's Newton iteration ends with it).
+/// the search already computed it there (a clothoid's Newton iteration ends with it).
 struct FootSearch {
     piece: Piece,
     s: f64,
@@ -630,7 +625,7 @@ struct FootSearch {
 }
 
 /// The arc length of the foot point of `p` on the straight line through `f` (at arc length
-/// `s_ref`) along its heading, whose `(sin, cos)` is `trig`.
+/// `s_ref`) along its heading, whose sine and cosine are `(sn, cs)`.
 #[inline]
 fn line_foot(f: &Frame, (sn, cs): (f64, f64), s_ref: f64, p: [f64; 2]) -> f64 {
     s_ref + (p[0] - f.x) * cs + (p[1] - f.y) * sn

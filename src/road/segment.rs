@@ -132,6 +132,13 @@ impl Segment {
         [self.x0 - sn0 / self.k0, self.y0 + cs0 / self.k0]
     }
 
+    /// The centre of curvature of an arc of radius up to 10 km (`k0 == k1`, `|k0| >= 1e-4`),
+    /// about which positions on it are exact to round-off times the radius; `None` for
+    /// other segments.
+    pub fn near_centre(&self) -> Option<[f64; 2]> {
+        (self.k0 == self.k1 && self.k0.abs() >= 1e-4).then(|| self.arc_centre())
+    }
+
     /// Heading at local arc length `u`.
     pub fn theta(&self, u: f64) -> f64 {
         self.theta0 + self.k0 * u + 0.5 * self.sharpness() * u * u
