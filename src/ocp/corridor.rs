@@ -272,21 +272,17 @@ impl Corridor {
         };
         slope_limit(&mut upper, &mut upper_src, MAX_SLOPE * GRID, true);
         slope_limit(&mut lower, &mut lower_src, MAX_SLOPE * GRID, false);
-        slope_limit(&mut ob.upper, &mut ob.upper_src, slope * GRID, true);
-        slope_limit(&mut ob.lower, &mut ob.lower_src, slope * GRID, false);
-        for j in 0..n {
-            if ob.upper[j] - ob_margin < upper[j] - margin {
-                upper[j] = ob.upper[j] - ob_margin;
-                upper_src[j] = ob.upper_src[j];
-            } else {
-                upper[j] -= margin;
-            }
-            if ob.lower[j] + ob_margin > lower[j] + margin {
-                lower[j] = ob.lower[j] + ob_margin;
-                lower_src[j] = ob.lower_src[j];
-            } else {
-                lower[j] += margin;
-            }
+        if infos.is_empty() {
+            // No obstacle bounds anything (most drive cycles' windows): the margin only.
+            upper.iter_mut().for_each(|v| *v -= margin);
+            lower.iter_mut().for_each(|v| *v += margin);
+        } else {
+            ob.tighten(
+                (&mut upper, &mut upper_src),
+                (&mut lower, &mut lower_src),
+                slope * GRID,
+                (margin, ob_margin),
+            );
         }
         vertices.sort_by(|a, b| a.s.total_cmp(&b.s));
         Corridor {
@@ -378,6 +374,34 @@ impl ObstacleBounds {
             lower: vec![f64::NEG_INFINITY; n],
             upper_src: vec![None; n],
             lower_src: vec![None; n],
+        }
+    }
+
+    /// Slope-limits the obstacles' bounds to `dv` per grid step and tightens the road's
+    /// (`upper`, `lower` with their sources) to them: each bound is the road's less `margin`
+    /// or the obstacles' less `ob_margin`, whichever is tighter.
+    fn tighten(
+        &mut self,
+        (upper, upper_src): (&mut [f64], &mut [Option<usize>]),
+        (lower, lower_src): (&mut [f64], &mut [Option<usize>]),
+        dv: f64,
+        (margin, ob_margin): (f64, f64),
+    ) {
+        slope_limit(&mut self.upper, &mut self.upper_src, dv, true);
+        slope_limit(&mut self.lower, &mut self.lower_src, dv, false);
+        for j in 0..upper.len() {
+            if self.upper[j] - ob_margin < upper[j] - margin {
+                upper[j] = self.upper[j] - ob_margin;
+                upper_src[j] = self.upper_src[j];
+            } else {
+                upper[j] -= margin;
+            }
+            if self.lower[j] + ob_margin > lower[j] + margin {
+                lower[j] = self.lower[j] + ob_margin;
+                lower_src[j] = self.lower_src[j];
+            } else {
+                lower[j] += margin;
+            }
         }
     }
 

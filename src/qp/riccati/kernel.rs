@@ -332,6 +332,27 @@ fn raise(s: f64, z: f64, mu: f64) -> (f64, f64) {
     }
 }
 
+/// Calls `pair(s, z, ds, dz)` for every row's pair of the iterate `it` and the step `st`,
+/// each elastic row's slack pair right after its row's. The arrays are sliced to the rows
+/// once, so that the loop indexes without bounds checks.
+#[inline]
+fn row_pairs<const NZ: usize>(
+    it: &Point<NZ>,
+    st: &Point<NZ>,
+    elastic: &[bool],
+    mut pair: impl FnMut(f64, f64, f64, f64),
+) {
+    let m = elastic.len();
+    let (rs, rz, sg, ez) = (&it.rs[..m], &it.rz[..m], &it.sg[..m], &it.ez[..m]);
+    let (drs, drz, dsg, dez) = (&st.rs[..m], &st.rz[..m], &st.sg[..m], &st.ez[..m]);
+    for j in 0..m {
+        pair(rs[j], rz[j], drs[j], drz[j]);
+        if elastic[j] {
+            pair(sg[j], ez[j], dsg[j], dez[j]);
+        }
+    }
+}
+
 /// The rows of stage `i`, none `without` them (the direct step).
 #[inline]
 fn stage_rows(rows: &crate::qp::Rows, i: usize, without: bool) -> std::ops::Range<usize> {
@@ -919,10 +940,18 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 self.gc_b[i][k] = pull(it.bs[i][k], it.bz[i][k], st.bs[i][k], st.bz[i][k]);
             }
         }
-        for j in 0..qp.rows.len() {
-            self.gc_r[j] = pull(it.rs[j], it.rz[j], st.rs[j], st.rz[j]);
-            self.gc_e[j] = if qp.rows.elastic[j] {
-                pull(it.sg[j], it.ez[j], st.sg[j], st.ez[j])
+        let m = qp.rows.len();
+        let (elastic, gc_r, gc_e) = (
+            &qp.rows.elastic[..m],
+            &mut self.gc_r[..m],
+            &mut self.gc_e[..m],
+        );
+        let (rs, rz, sg, ez) = (&it.rs[..m], &it.rz[..m], &it.sg[..m], &it.ez[..m]);
+        let (drs, drz, dsg, dez) = (&st.rs[..m], &st.rz[..m], &st.sg[..m], &st.ez[..m]);
+        for j in 0..m {
+            gc_r[j] = pull(rs[j], rz[j], drs[j], drz[j]);
+            gc_e[j] = if elastic[j] {
+                pull(sg[j], ez[j], dsg[j], dez[j])
             } else {
                 0.0
             };
@@ -945,12 +974,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 pair(it.bs[i][k], it.bz[i][k], st.bs[i][k], st.bz[i][k]);
             }
         }
-        for j in 0..qp.rows.len() {
-            pair(it.rs[j], it.rz[j], st.rs[j], st.rz[j]);
-            if qp.rows.elastic[j] {
-                pair(it.sg[j], it.ez[j], st.sg[j], st.ez[j]);
-            }
-        }
+        row_pairs(it, st, &qp.rows.elastic, pair);
         (count > 0).then(|| (min, sum / count as f64))
     }
 
@@ -986,12 +1010,9 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 r.pair(it.bs[i][k], it.bz[i][k], st.bs[i][k], st.bz[i][k]);
             }
         }
-        for j in 0..qp.rows.len() {
-            r.pair(it.rs[j], it.rz[j], st.rs[j], st.rz[j]);
-            if qp.rows.elastic[j] {
-                r.pair(it.sg[j], it.ez[j], st.sg[j], st.ez[j]);
-            }
-        }
+        row_pairs(it, st, &qp.rows.elastic, |s, z, ds, dz| {
+            r.pair(s, z, ds, dz)
+        });
         r.alpha
     }
 
@@ -1003,16 +1024,18 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 self.bw[i][k] = it.bz[i][k] / it.bs[i][k];
             }
         }
-        for j in 0..qp.rows.len() {
-            let wa = it.rz[j] / it.rs[j];
-            self.wa[j] = wa;
-            if qp.rows.elastic[j] {
-                let wb = it.ez[j] / it.sg[j];
-                self.wb[j] = wb;
-                self.weff[j] = wa * wb / (wa + wb);
+        let m = qp.rows.len();
+        let (rs, rz, sg, ez) = (&it.rs[..m], &it.rz[..m], &it.sg[..m], &it.ez[..m]);
+        let (wa, wb, weff) = (&mut self.wa[..m], &mut self.wb[..m], &mut self.weff[..m]);
+        let elastic = &qp.rows.elastic[..m];
+        for j in 0..m {
+            wa[j] = rz[j] / rs[j];
+            if elastic[j] {
+                wb[j] = ez[j] / sg[j];
+                weff[j] = wa[j] * wb[j] / (wa[j] + wb[j]);
             } else {
-                self.wb[j] = 0.0;
-                self.weff[j] = wa;
+                wb[j] = 0.0;
+                weff[j] = wa[j];
             }
         }
     }
@@ -1042,41 +1065,69 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 g[Self::IT] = res.rd_t;
             }
         }
-        for j in stage_rows(rows, i, self.without_rows) {
-            let (s, z) = (it.rs[j], it.rz[j]);
-            let (ri, rc) = match rhs {
-                Rhs::Affine => (self.res.rri[j], s * z),
-                Rhs::Corrector(tau) => (self.res.rri[j], s * z + a.rs[j] * a.rz[j] - tau),
-                Rhs::Centring(tau) => (self.res.rri[j], s * z - tau),
-                Rhs::Refine => (0.0, 0.0),
-                Rhs::Centrality => (0.0, -self.gc_r[j]),
-            };
-            let vv = (z * ri - rc) / s;
-            self.rvv[j] = vv;
-            let share = if rows.elastic[j] {
-                let (sg, ez) = (it.sg[j], it.ez[j]);
-                let rce = match rhs {
-                    Rhs::Affine => sg * ez,
-                    Rhs::Corrector(tau) => sg * ez + a.sg[j] * a.ez[j] - tau,
-                    Rhs::Centring(tau) => sg * ez - tau,
-                    Rhs::Refine => 0.0,
-                    Rhs::Centrality => -self.gc_e[j],
+        // Sliced to the stage's rows once, so that the loop indexes without bounds checks.
+        let r = stage_rows(rows, i, self.without_rows);
+        if !r.is_empty() {
+            let (gr, gu, ct, elastic) = (
+                &bl.g[r.clone()],
+                &rows.gu[r.clone()],
+                &rows.ct[r.clone()],
+                &rows.elastic[r.clone()],
+            );
+            let (rs, rz, sg, ez) = (
+                &it.rs[r.clone()],
+                &it.rz[r.clone()],
+                &it.sg[r.clone()],
+                &it.ez[r.clone()],
+            );
+            let (a_rs, a_rz, a_sg, a_ez) = (
+                &a.rs[r.clone()],
+                &a.rz[r.clone()],
+                &a.sg[r.clone()],
+                &a.ez[r.clone()],
+            );
+            let (rri, rd_sg, gc_r, gc_e) = (
+                &self.res.rri[r.clone()],
+                &res.rd_sg[r.clone()],
+                &self.gc_r[r.clone()],
+                &self.gc_e[r.clone()],
+            );
+            let (wa, wb) = (&self.wa[r.clone()], &self.wb[r.clone()]);
+            let (rvv, evv) = (&mut self.rvv[r.clone()], &mut self.evv[r.clone()]);
+            for k in 0..gr.len() {
+                let (s, z) = (rs[k], rz[k]);
+                let (ri, rc) = match rhs {
+                    Rhs::Affine => (rri[k], s * z),
+                    Rhs::Corrector(tau) => (rri[k], s * z + a_rs[k] * a_rz[k] - tau),
+                    Rhs::Centring(tau) => (rri[k], s * z - tau),
+                    Rhs::Refine => (0.0, 0.0),
+                    Rhs::Centrality => (0.0, -gc_r[k]),
                 };
-                let evv = -rce / sg;
-                self.evv[j] = evv;
-                let (wa, wb) = (self.wa[j], self.wb[j]);
-                let rdsg = if centrality { 0.0 } else { res.rd_sg[j] };
-                (wb * vv - wa * evv + wa * rdsg) / (wa + wb)
-            } else {
-                vv
-            };
-            let gj = &bl.g[j];
-            for c in 0..NZ {
-                g[1 + c] += gj[c] * share;
-            }
-            g[0] += rows.gu[j] * share;
-            if self.epi {
-                g[Self::IT] += rows.ct[j] * share;
+                let vv = (z * ri - rc) / s;
+                rvv[k] = vv;
+                let share = if elastic[k] {
+                    let (sg, ez) = (sg[k], ez[k]);
+                    let rce = match rhs {
+                        Rhs::Affine => sg * ez,
+                        Rhs::Corrector(tau) => sg * ez + a_sg[k] * a_ez[k] - tau,
+                        Rhs::Centring(tau) => sg * ez - tau,
+                        Rhs::Refine => 0.0,
+                        Rhs::Centrality => -gc_e[k],
+                    };
+                    let e = -rce / sg;
+                    evv[k] = e;
+                    let rdsg = if centrality { 0.0 } else { rd_sg[k] };
+                    (wb[k] * vv - wa[k] * e + wa[k] * rdsg) / (wa[k] + wb[k])
+                } else {
+                    vv
+                };
+                for c in 0..NZ {
+                    g[1 + c] += gr[k][c] * share;
+                }
+                g[0] += gu[k] * share;
+                if self.epi {
+                    g[Self::IT] += ct[k] * share;
+                }
             }
         }
         if i + 1 < self.n {
@@ -1114,31 +1165,41 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             }
         }
         let rows = &qp.rows;
-        for j in stage_rows(rows, i, self.without_rows) {
-            let w = self.weff[j];
-            let g = &bl.g[j];
-            for r in 0..NZ {
-                let wg = w * g[r];
-                for c in 0..=r {
-                    q[1 + r][1 + c] += wg * g[c];
+        // Sliced to the stage's rows once, so that the loop indexes without bounds checks.
+        let r = stage_rows(rows, i, self.without_rows);
+        if !r.is_empty() {
+            let (weff, gr, gus, ct) = (
+                &self.weff[r.clone()],
+                &bl.g[r.clone()],
+                &rows.gu[r.clone()],
+                &rows.ct[r.clone()],
+            );
+            for k in 0..gr.len() {
+                let w = weff[k];
+                let g = &gr[k];
+                for r in 0..NZ {
+                    let wg = w * g[r];
+                    for c in 0..=r {
+                        q[1 + r][1 + c] += wg * g[c];
+                    }
                 }
-            }
-            if self.epi && rows.ct[j] != 0.0 {
-                let wc = w * rows.ct[j];
-                for c in 0..NZ {
-                    q[Self::IT][1 + c] += wc * g[c];
+                if self.epi && ct[k] != 0.0 {
+                    let wc = w * ct[k];
+                    for c in 0..NZ {
+                        q[Self::IT][1 + c] += wc * g[c];
+                    }
+                    q[Self::IT][Self::IT] += wc * ct[k];
                 }
-                q[Self::IT][Self::IT] += wc * rows.ct[j];
-            }
-            let gu = rows.gu[j];
-            if gu != 0.0 {
-                let wu = w * gu;
-                q[0][0] += wu * gu;
-                for c in 0..NZ {
-                    q[1 + c][0] += wu * g[c];
-                }
-                if self.epi {
-                    q[Self::IT][0] += wu * rows.ct[j];
+                let gu = gus[k];
+                if gu != 0.0 {
+                    let wu = w * gu;
+                    q[0][0] += wu * gu;
+                    for c in 0..NZ {
+                        q[1 + c][0] += wu * g[c];
+                    }
+                    if self.epi {
+                        q[Self::IT][0] += wu * ct[k];
+                    }
                 }
             }
         }
@@ -1370,40 +1431,72 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 du = u;
                 x = xn;
             }
-            for j in stage_rows(rows, i, self.without_rows) {
-                let gj = &bl.g[j];
-                let mut a = rows.ct[j] * dt + rows.gu[j] * du;
+            // Every array sliced to the stage's rows once: the row loop then indexes
+            // without bounds checks.
+            let r = stage_rows(rows, i, self.without_rows);
+            if r.is_empty() {
+                continue;
+            }
+            let (g, ct, gu, elastic) = (
+                &bl.g[r.clone()],
+                &rows.ct[r.clone()],
+                &rows.gu[r.clone()],
+                &rows.elastic[r.clone()],
+            );
+            let (wa, wb, rvv, evv) = (
+                &self.wa[r.clone()],
+                &self.wb[r.clone()],
+                &self.rvv[r.clone()],
+                &self.evv[r.clone()],
+            );
+            let (rri, rd_sg, err_sg) = (
+                &res.rri[r.clone()],
+                &res.rd_sg[r.clone()],
+                &self.err.rd_sg[r.clone()],
+            );
+            let (it_rs, it_rz, it_sg, it_ez) = (
+                &it.rs[r.clone()],
+                &it.rz[r.clone()],
+                &it.sg[r.clone()],
+                &it.ez[r.clone()],
+            );
+            let (sg, rs, rz, ez) = (
+                &mut st.sg[r.clone()],
+                &mut st.rs[r.clone()],
+                &mut st.rz[r.clone()],
+                &mut st.ez[r.clone()],
+            );
+            for k in 0..g.len() {
+                let mut a = ct[k] * dt + gu[k] * du;
                 for c in 0..NZ {
-                    a += gj[c] * dz[c];
+                    a += g[k][c] * dz[c];
                 }
-                let ri = if refine { 0.0 } else { res.rri[j] };
-                let wa = self.wa[j];
-                if rows.elastic[j] {
-                    let wb = self.wb[j];
+                let ri = if refine { 0.0 } else { rri[k] };
+                if elastic[k] {
                     let rdsg = match rhs {
-                        Rhs::Refine => self.err.rd_sg[j],
+                        Rhs::Refine => err_sg[k],
                         Rhs::Centrality => 0.0,
-                        _ => res.rd_sg[j],
+                        _ => rd_sg[k],
                     };
-                    let dsg = (wa * a + self.rvv[j] + self.evv[j] - rdsg) / (wa + wb);
+                    let dsg = (wa[k] * a + rvv[k] + evv[k] - rdsg) / (wa[k] + wb[k]);
                     let ar = a - dsg;
                     let ds = -ri - ar;
-                    let dzr = wa * ar + self.rvv[j];
-                    let dez = -wb * dsg + self.evv[j];
-                    st.sg[j] = dsg;
-                    st.rs[j] = ds;
-                    st.rz[j] = dzr;
-                    st.ez[j] = dez;
-                    roll.pair(it.rs[j], it.rz[j], ds, dzr);
-                    roll.pair(it.sg[j], it.ez[j], dsg, dez);
+                    let dzr = wa[k] * ar + rvv[k];
+                    let dez = -wb[k] * dsg + evv[k];
+                    sg[k] = dsg;
+                    rs[k] = ds;
+                    rz[k] = dzr;
+                    ez[k] = dez;
+                    roll.pair(it_rs[k], it_rz[k], ds, dzr);
+                    roll.pair(it_sg[k], it_ez[k], dsg, dez);
                 } else {
                     let ds = -ri - a;
-                    let dzr = wa * a + self.rvv[j];
-                    st.sg[j] = 0.0;
-                    st.ez[j] = 0.0;
-                    st.rs[j] = ds;
-                    st.rz[j] = dzr;
-                    roll.pair(it.rs[j], it.rz[j], ds, dzr);
+                    let dzr = wa[k] * a + rvv[k];
+                    sg[k] = 0.0;
+                    ez[k] = 0.0;
+                    rs[k] = ds;
+                    rz[k] = dzr;
+                    roll.pair(it_rs[k], it_rz[k], ds, dzr);
                 }
             }
         }
@@ -1465,29 +1558,47 @@ fn compute_residuals<const NZ: usize>(
             }
         }
         let u = if i + 1 < n { it.u[i] } else { 0.0 };
-        for j in rows.of_stage(i) {
-            let g = &bl.g[j];
-            let mut gv = rows.ct[j] * it.t + rows.gu[j] * u - it.sg[j];
-            for c in 0..NZ {
-                gv += g[c] * dz[c];
-                rd[c] += it.rz[j] * g[c];
-            }
-            res.rd_t += it.rz[j] * rows.ct[j];
-            if rows.elastic[j] {
-                let r = qp.penalty - it.rz[j] - it.ez[j];
-                res.rd_sg[j] = r;
-                n_dual = n_dual.max(r.abs() / qp.penalty.max(1.0));
-                obj += qp.penalty * it.sg[j];
-                gap += it.sg[j] * it.ez[j];
-            } else {
-                res.rd_sg[j] = 0.0;
-            }
-            if primal {
-                let r = gv + it.rs[j] - rows.h[j];
-                res.rri[j] = r;
-                n_res = n_res.max(r.abs());
-                p_scale = p_scale.max(rows.h[j].abs()).max(it.rs[j]);
-                gap += it.rs[j] * it.rz[j];
+        // Sliced to the stage's rows once, so that the loop indexes without bounds checks.
+        let r = rows.of_stage(i);
+        if !r.is_empty() {
+            let (gr, ct, gu, h, elastic) = (
+                &bl.g[r.clone()],
+                &rows.ct[r.clone()],
+                &rows.gu[r.clone()],
+                &rows.h[r.clone()],
+                &rows.elastic[r.clone()],
+            );
+            let (rs, rz, sg, ez) = (
+                &it.rs[r.clone()],
+                &it.rz[r.clone()],
+                &it.sg[r.clone()],
+                &it.ez[r.clone()],
+            );
+            let (rd_sg, rri) = (&mut res.rd_sg[r.clone()], &mut res.rri[r.clone()]);
+            for k in 0..gr.len() {
+                let g = &gr[k];
+                let mut gv = ct[k] * it.t + gu[k] * u - sg[k];
+                for c in 0..NZ {
+                    gv += g[c] * dz[c];
+                    rd[c] += rz[k] * g[c];
+                }
+                res.rd_t += rz[k] * ct[k];
+                if elastic[k] {
+                    let r = qp.penalty - rz[k] - ez[k];
+                    rd_sg[k] = r;
+                    n_dual = n_dual.max(r.abs() / qp.penalty.max(1.0));
+                    obj += qp.penalty * sg[k];
+                    gap += sg[k] * ez[k];
+                } else {
+                    rd_sg[k] = 0.0;
+                }
+                if primal {
+                    let r = gv + rs[k] - h[k];
+                    rri[k] = r;
+                    n_res = n_res.max(r.abs());
+                    p_scale = p_scale.max(h[k].abs()).max(rs[k]);
+                    gap += rs[k] * rz[k];
+                }
             }
         }
         if i == 0 {
@@ -1569,8 +1680,9 @@ fn stage_input_residuals<const NZ: usize>(
     for r in 0..NZ {
         rd += b[r] * it.y[i][r];
     }
-    for j in qp.rows.of_stage(i) {
-        rd += it.rz[j] * qp.rows.gu[j];
+    let r = qp.rows.of_stage(i);
+    for (z, gu) in it.rz[r.clone()].iter().zip(&qp.rows.gu[r]) {
+        rd += z * gu;
     }
     let z = &it.bz[i];
     rd += z[0] - z[1] + z[2] - z[3];
