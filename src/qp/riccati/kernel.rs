@@ -177,6 +177,33 @@ impl<const NZ: usize> Point<NZ> {
         axpy1(&mut self.ez, &d.ez, alpha);
         self.t += alpha * d.t;
     }
+
+    /// `self = x + alpha d`, with the arithmetic of [`Point::add`]: a copy and an update in
+    /// one pass.
+    fn set_sum(&mut self, x: &Point<NZ>, d: &Point<NZ>, alpha: f64) {
+        fn sum<const K: usize>(out: &mut [[f64; K]], x: &[[f64; K]], d: &[[f64; K]], a: f64) {
+            for ((o, x), d) in out.iter_mut().zip(x).zip(d) {
+                for k in 0..K {
+                    o[k] = x[k] + a * d[k];
+                }
+            }
+        }
+        fn sum1(out: &mut [f64], x: &[f64], d: &[f64], a: f64) {
+            for ((o, x), d) in out.iter_mut().zip(x).zip(d) {
+                *o = x + a * d;
+            }
+        }
+        sum(&mut self.dz, &x.dz, &d.dz, alpha);
+        sum1(&mut self.u, &x.u, &d.u, alpha);
+        sum(&mut self.y, &x.y, &d.y, alpha);
+        sum(&mut self.bs, &x.bs, &d.bs, alpha);
+        sum(&mut self.bz, &x.bz, &d.bz, alpha);
+        sum1(&mut self.rs, &x.rs, &d.rs, alpha);
+        sum1(&mut self.rz, &x.rz, &d.rz, alpha);
+        sum1(&mut self.sg, &x.sg, &d.sg, alpha);
+        sum1(&mut self.ez, &x.ez, &d.ez, alpha);
+        self.t = x.t + alpha * d.t;
+    }
 }
 
 /// Residuals: stationarity per variable, dynamics, inequalities.
@@ -280,6 +307,8 @@ pub(super) struct Kernel<const NZ: usize, const NX: usize, const NW: usize> {
     /// During the direct step ([`Kernel::unconstrained_start`]) the rows neither enter the
     /// Newton system nor take a step.
     without_rows: bool,
+    /// Whether the best iterate is the current one (`it`), not `best`.
+    best_is_current: bool,
 }
 
 /// Step length and complementarity sums of one forward pass.
@@ -479,6 +508,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         self.n = n;
         self.epi = qp.epigraph;
         debug_assert_eq!(NX, NZ + 1 + usize::from(qp.epigraph));
+        self.best_is_current = false;
         fn set<T: Clone>(v: &mut Vec<T>, n: usize, x: T) {
             v.clear();
             v.resize(n, x);
@@ -815,14 +845,28 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         compute_residuals(qp, &bl, &self.it, &mut self.res, true)
     }
 
-    /// Saves the current iterate as the best one.
+    /// Saves the current iterate as the best one. Nothing is copied: the next step writes
+    /// its iterate into the best one's buffer and swaps the two (see [`Kernel::take_step`]).
     pub fn keep_best(&mut self) {
-        self.best.clone_from(&self.it);
+        self.best_is_current = true;
     }
 
     /// Returns to the best iterate.
     pub fn restore_best(&mut self) {
-        self.it.clone_from(&self.best);
+        if !self.best_is_current {
+            self.it.clone_from(&self.best);
+        }
+    }
+
+    /// `it += alpha step`; when `it` is the best iterate, the new one goes to the other
+    /// buffer, which then keeps the best.
+    fn take_step(&mut self, alpha: f64) {
+        if std::mem::replace(&mut self.best_is_current, false) {
+            self.best.set_sum(&self.it, &self.step, alpha);
+            std::mem::swap(&mut self.it, &mut self.best);
+        } else {
+            self.it.add(&self.step, alpha);
+        }
     }
 
     /// Writes the current iterate into `out`.
@@ -887,8 +931,9 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             std::mem::swap(&mut self.step, &mut self.corr);
             self.forward(qp, &bl, Rhs::Centrality)?;
             std::mem::swap(&mut self.step, &mut self.corr);
-            self.trial.clone_from(&self.step);
-            self.step.add(&self.corr, 1.0);
+            // The corrected step goes to `trial`, and becomes the step if it is longer.
+            self.trial.set_sum(&self.step, &self.corr, 1.0);
+            std::mem::swap(&mut self.step, &mut self.trial);
             let alpha = self.step_length(qp);
             if alpha >= roll.alpha + CENTRALITY_GAIN * CENTRALITY_STRETCH {
                 roll.alpha = alpha;
@@ -898,8 +943,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             }
         }
         if refine {
-            self.trial.clone_from(&self.it);
-            self.trial.add(&self.step, 1.0);
+            self.trial.set_sum(&self.it, &self.step, 1.0);
             compute_residuals(qp, &bl, &self.trial, &mut self.err, false);
             self.backward(qp, &bl, Rhs::Refine, false)?;
             std::mem::swap(&mut self.step, &mut self.corr);
@@ -915,7 +959,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
         if alpha.is_nan() || alpha <= MIN_STEP {
             return Ok(Progress::Stalled);
         }
-        self.it.add(&self.step, alpha);
+        self.take_step(alpha);
         Ok(Progress::Step)
     }
 
