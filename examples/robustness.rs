@@ -58,7 +58,7 @@ fn main() {
         iterations.push(o.checked.solution.iterations);
         times.push(o.checked.solution.solve_time_s);
         let line = format!(
-            "seed {seed:4}: {:10} {:4} {:>18} N {:4} ds {:4} obstacles {} length {:6.1} m  {:3} it  {:7.3} s{}",
+            "seed {seed:4}: {:10} {:4} {:>18} N {:4} ds {:4} obstacles {} length {:6.1} m  {:3} it  {:7.3} s  cost {:.9e}{}",
             pb.vehicle_name(),
             pb.objective.alias(),
             o.checked.status,
@@ -68,6 +68,7 @@ fn main() {
             pb.road.length(),
             o.checked.solution.iterations,
             o.checked.solution.solve_time_s,
+            o.checked.solution.cost,
             if o.checked.verified { "" } else { "  NOT verified" }
         ) + if o.checked.elastic_resolve { "  (elastic re-solve)" } else { "" };
         if verbose || !ok {

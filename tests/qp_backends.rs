@@ -775,3 +775,82 @@ fn malformed_qps_fail_cleanly() {
         .last_failure()
         .is_some_and(|f| f.contains("not built for")));
 }
+
+/// Records every QP a plan solves (Clarabel solves them for the SQP).
+struct Recorder {
+    reference: ClarabelBackend,
+    qps: Vec<StageQp>,
+}
+
+impl QpBackend for Recorder {
+    fn solve(
+        &mut self,
+        qp: &StageQp,
+        out: &mut StageSolution,
+        deadline: Option<std::time::Instant>,
+    ) -> QpStatus {
+        self.qps.push(qp.clone());
+        self.reference.solve(qp, out, deadline)
+    }
+
+    fn name(&self) -> &'static str {
+        "recorder"
+    }
+}
+
+/// `StageQp::full_accuracy` turns off the interior-point method's early stop on the scale of
+/// the reduction: on the QPs of paper-obstacles j1 (the plan whose tail asks for it) the
+/// default backend then meets its own tolerance against a tightly solved Clarabel, which
+/// without the flag it need not and on some QPs does not.
+#[test]
+fn full_accuracy_solves_to_the_tolerance() {
+    let mut p = builtin("paper-obstacles").unwrap().problem().unwrap();
+    p.objective = Objective::TractorCentering;
+    let mut rec = Recorder {
+        reference: ClarabelBackend::default(),
+        qps: Vec::new(),
+    };
+    let settings = Settings {
+        max_iterations: 12,
+        ..Settings::default()
+    };
+    sqp::solve(&p, &settings, &mut rec);
+    let tolerance = IpmSettings::default().tolerance;
+    let (mut worst_exact, mut worst_early) = (0.0_f64, 0.0_f64);
+    let (mut reference, mut riccati, mut out) = (
+        tight_clarabel(),
+        RiccatiBackend::default(),
+        StageSolution::default(),
+    );
+    let mut compared = 0;
+    for qp in &mut rec.qps {
+        if reference.solve(qp, &mut out, None) != QpStatus::Solved {
+            continue;
+        }
+        let best = qp.objective(&out);
+        // The duality gap is measured against the larger of 1, the objective and its scale.
+        let scale = 1.0_f64.max(best.abs()).max(qp.objective_scale.abs());
+        for exact in [false, true] {
+            qp.full_accuracy = exact;
+            let st = riccati.solve(qp, &mut out, None);
+            assert!(st.is_usable(), "QP {compared}: {st:?}");
+            let err = (qp.objective(&out) - best).abs() / scale;
+            if exact {
+                worst_exact = worst_exact.max(err);
+            } else {
+                worst_early = worst_early.max(err);
+            }
+        }
+        compared += 1;
+    }
+    println!("{compared} QPs: objective error {worst_early:e} early, {worst_exact:e} exact");
+    assert!(compared >= 8, "only {compared} QPs compared");
+    assert!(
+        worst_exact <= 10.0 * tolerance,
+        "with full accuracy the objectives are off by {worst_exact:e} of their scale"
+    );
+    assert!(
+        worst_early > 10.0 * worst_exact,
+        "the early stop changed nothing ({worst_early:e} against {worst_exact:e})"
+    );
+}

@@ -5,8 +5,10 @@
 //!
 //! For the least-squares objectives the objective may not get worse by more than 1e-6
 //! relative; where the optimum is the same the curvature sequences agree to 1e-5 (observed:
-//! 1e-8 and below, 3e-6 on the obstacle scenario's j1), and a better local optimum around an
-//! obstacle is accepted as such. The L-infinity objectives (j4, j5) have
+//! 1e-8 and below), and a better local optimum around an obstacle is accepted as such. The
+//! obstacle scenario's j1 optimum is flat beside the obstacle: plans whose objectives agree to
+//! 1.4e-10 relative (within the SQP's stopping tolerance) differ by 6e-4 1/m in curvature
+//! over a few samples there, so that plan is held to 1e-3. The L-infinity objectives (j4, j5) have
 //! plateaus of optimal plans — the maximum is attained over a stretch, and only the tiny
 //! curvature penalty chooses among the plans that attain it — so two backends whose QP
 //! solutions differ inside their tolerances reach different points of the plateau: there the
@@ -40,8 +42,13 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
 }
 
-/// Same status, both verified, and the same plan.
+/// Same status, both verified, and the same plan: curvatures within `1e-5`.
 fn same_plan(name: &str, objective: Objective) {
+    same_plan_to(name, objective, 1e-5);
+}
+
+/// [`same_plan`] with curvatures within `kappa_tol`, 1/m.
+fn same_plan_to(name: &str, objective: Objective, kappa_tol: f64) {
     let (a, b) = both(name, Some(objective));
     let dk = max_diff(&a.checked.solution.kappas, &b.checked.solution.kappas);
     println!(
@@ -75,10 +82,12 @@ fn same_plan(name: &str, objective: Objective) {
     if cb < ca - 1e-6 * ca.abs().max(1.0) {
         return;
     }
-    // The same optimum, so the same plan: to 1e-8 where the SQP converges fast; on the
-    // obstacle scenario's slow tail (many steps rejected near the obstacle, see
-    // docs/PERFORMANCE.md) both stop within the reduction tolerance, a few 1e-6 apart.
-    assert!(dk <= 1e-5, "plans differ: max |kappa difference| {dk:e}");
+    // The same optimum, so the same plan: to 1e-8 where the SQP converges fast; where the
+    // optimum is flat both stop within the reduction tolerance, further apart.
+    assert!(
+        dk <= kappa_tol,
+        "plans differ: max |kappa difference| {dk:e}"
+    );
     for (x, y, what) in [
         (a.metrics.max_left, b.metrics.max_left, "max left"),
         (a.metrics.max_right, b.metrics.max_right, "max right"),
@@ -148,7 +157,8 @@ fn roundabout_least_squares_plans_unchanged() {
 
 #[test]
 fn obstacles_j1_j3_plans_unchanged() {
-    same_plan("paper-obstacles", Objective::TractorCentering);
+    // Flat beside the obstacle (see the module documentation).
+    same_plan_to("paper-obstacles", Objective::TractorCentering, 1e-3);
     same_plan("paper-obstacles", Objective::WeightedCentering);
 }
 

@@ -115,6 +115,12 @@ pub struct StageQp {
     /// an objective near zero, and a gap relative to that alone would ask for far more
     /// accuracy than the step needs.
     pub objective_scale: f64,
+    /// Whether the solution must meet the backend's tolerances in full. Otherwise an
+    /// interior-point method may stop once its duality gap is small against the reduction
+    /// the QP achieves (all the SQP's ratio test needs); near a solution where steps keep
+    /// failing, that inexactness is what spoils them.
+    #[serde(default)]
+    pub full_accuracy: bool,
 }
 
 impl StageQp {
@@ -146,6 +152,7 @@ impl StageQp {
         self.qt = 0.0;
         self.penalty = 0.0;
         self.objective_scale = 1.0;
+        self.full_accuracy = false;
         self.rows.stage_ptr.clear();
         self.rows.stage_ptr.push(0);
         self.rows.g.clear();

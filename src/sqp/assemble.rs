@@ -49,6 +49,9 @@ pub(crate) struct QpWorkspace {
     want: Vec<u8>,
     side_values: Vec<f64>,
     last_iterations: u32,
+    /// Whether the QPs are to be solved to the backend's full accuracy
+    /// ([`StageQp::full_accuracy`]).
+    pub(crate) full_accuracy: bool,
     /// Seconds spent inside the QP backend.
     pub(crate) qp_time: f64,
     /// Seconds spent assembling QPs.
@@ -78,6 +81,7 @@ impl QpWorkspace {
     pub(crate) fn restart(&mut self) {
         self.included.clear();
         self.last_iterations = 0;
+        self.full_accuracy = false;
         self.qp_time = 0.0;
         self.assemble_time = 0.0;
     }
@@ -205,6 +209,7 @@ impl QpWorkspace {
         self.qp.reset(n, nz, problem.objective.is_epigraph());
         self.qp.penalty = mu;
         self.qp.objective_scale = 1.0 + ev.cost() + mu * ev.violation_sum;
+        self.qp.full_accuracy = self.full_accuracy;
         self.dynamics(ev);
         self.input_limits(problem, ev, delta);
         self.curvature_smoothness(ev);

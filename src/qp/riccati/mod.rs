@@ -432,8 +432,12 @@ fn attempt<const NZ: usize, const NX: usize, const NW: usize>(
         if !m.worst().is_finite() {
             return Err("non-finite iterates");
         }
-        let gap_allowed =
-            (set.tolerance * m.gap_scale).max(set.reduction_gap * (zero - m.objective));
+        let reduction_gap = if qp.full_accuracy {
+            0.0
+        } else {
+            set.reduction_gap
+        };
+        let gap_allowed = (set.tolerance * m.gap_scale).max(reduction_gap * (zero - m.objective));
         if m.worst() <= set.tolerance
             || (m.primal <= set.tolerance && m.dual <= set.tolerance && m.gap_sum <= gap_allowed)
         {
