@@ -13,7 +13,8 @@
 //! `sigma` is its own bound's slack; eliminating it leaves the row with the weight
 //! `wa wb / (wa + wb)` and the gradient share `(wb vv - wa evv + wa rd_sigma) / (wa + wb)`.
 
-use crate::qp::{StageQp, StageSolution};
+use crate::qp::{Rows, StageQp, StageSolution};
+use std::ops::Range;
 
 /// Why the method cannot go on.
 pub(super) type Fault = &'static str;
@@ -206,6 +207,52 @@ impl<const NZ: usize> Point<NZ> {
     }
 }
 
+impl<const NZ: usize> Point<NZ> {
+    /// The pairs of the rows `r`, each array sliced once (see [`StageRows`]).
+    #[inline]
+    fn pairs(&self, r: Range<usize>) -> Pairs<'_> {
+        Pairs {
+            rs: &self.rs[r.clone()],
+            rz: &self.rz[r.clone()],
+            sg: &self.sg[r.clone()],
+            ez: &self.ez[r],
+        }
+    }
+}
+
+/// The pairs of a run of rows of a [`Point`]: slacks, multipliers, elastic slacks and their
+/// multipliers, all of one length.
+struct Pairs<'a> {
+    rs: &'a [f64],
+    rz: &'a [f64],
+    sg: &'a [f64],
+    ez: &'a [f64],
+}
+
+/// A run of rows of one stage, each array sliced once: the row loops index these, of one
+/// length, without bounds checks (per row and array they were a tenth of the interior-point
+/// method's instructions on tight roads).
+struct StageRows<'a, const NZ: usize> {
+    g: &'a [[f64; NZ]],
+    gu: &'a [f64],
+    ct: &'a [f64],
+    h: &'a [f64],
+    elastic: &'a [bool],
+}
+
+impl<'a, const NZ: usize> StageRows<'a, NZ> {
+    #[inline]
+    fn of(rows: &'a Rows, bl: &Blocks<'a, NZ>, r: Range<usize>) -> StageRows<'a, NZ> {
+        StageRows {
+            g: &bl.g[r.clone()],
+            gu: &rows.gu[r.clone()],
+            ct: &rows.ct[r.clone()],
+            h: &rows.h[r.clone()],
+            elastic: &rows.elastic[r],
+        }
+    }
+}
+
 /// Residuals: stationarity per variable, dynamics, inequalities.
 #[derive(Debug, Clone, Default)]
 struct Residual<const NZ: usize> {
@@ -372,8 +419,13 @@ fn row_pairs<const NZ: usize>(
     mut pair: impl FnMut(f64, f64, f64, f64),
 ) {
     let m = elastic.len();
-    let (rs, rz, sg, ez) = (&it.rs[..m], &it.rz[..m], &it.sg[..m], &it.ez[..m]);
-    let (drs, drz, dsg, dez) = (&st.rs[..m], &st.rz[..m], &st.sg[..m], &st.ez[..m]);
+    let Pairs { rs, rz, sg, ez } = it.pairs(0..m);
+    let Pairs {
+        rs: drs,
+        rz: drz,
+        sg: dsg,
+        ez: dez,
+    } = st.pairs(0..m);
     for j in 0..m {
         pair(rs[j], rz[j], drs[j], drz[j]);
         if elastic[j] {
@@ -384,7 +436,7 @@ fn row_pairs<const NZ: usize>(
 
 /// The rows of stage `i`, none `without` them (the direct step).
 #[inline]
-fn stage_rows(rows: &crate::qp::Rows, i: usize, without: bool) -> std::ops::Range<usize> {
+fn stage_rows(rows: &Rows, i: usize, without: bool) -> Range<usize> {
     if without {
         0..0
     } else {
@@ -990,8 +1042,13 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             &mut self.gc_r[..m],
             &mut self.gc_e[..m],
         );
-        let (rs, rz, sg, ez) = (&it.rs[..m], &it.rz[..m], &it.sg[..m], &it.ez[..m]);
-        let (drs, drz, dsg, dez) = (&st.rs[..m], &st.rz[..m], &st.sg[..m], &st.ez[..m]);
+        let Pairs { rs, rz, sg, ez } = it.pairs(0..m);
+        let Pairs {
+            rs: drs,
+            rz: drz,
+            sg: dsg,
+            ez: dez,
+        } = st.pairs(0..m);
         for j in 0..m {
             gc_r[j] = pull(rs[j], rz[j], drs[j], drz[j]);
             gc_e[j] = if elastic[j] {
@@ -1069,7 +1126,7 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             }
         }
         let m = qp.rows.len();
-        let (rs, rz, sg, ez) = (&it.rs[..m], &it.rz[..m], &it.sg[..m], &it.ez[..m]);
+        let Pairs { rs, rz, sg, ez } = it.pairs(0..m);
         let (wa, wb, weff) = (&mut self.wa[..m], &mut self.wb[..m], &mut self.weff[..m]);
         let elastic = &qp.rows.elastic[..m];
         for j in 0..m {
@@ -1109,27 +1166,23 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 g[Self::IT] = res.rd_t;
             }
         }
-        // Sliced to the stage's rows once, so that the loop indexes without bounds checks.
+        // Sliced to the stage's rows once (see `StageRows`).
         let r = stage_rows(rows, i, self.without_rows);
         if !r.is_empty() {
-            let (gr, gu, ct, elastic) = (
-                &bl.g[r.clone()],
-                &rows.gu[r.clone()],
-                &rows.ct[r.clone()],
-                &rows.elastic[r.clone()],
-            );
-            let (rs, rz, sg, ez) = (
-                &it.rs[r.clone()],
-                &it.rz[r.clone()],
-                &it.sg[r.clone()],
-                &it.ez[r.clone()],
-            );
-            let (a_rs, a_rz, a_sg, a_ez) = (
-                &a.rs[r.clone()],
-                &a.rz[r.clone()],
-                &a.sg[r.clone()],
-                &a.ez[r.clone()],
-            );
+            let StageRows {
+                g: gr,
+                gu,
+                ct,
+                elastic,
+                ..
+            } = StageRows::of(rows, bl, r.clone());
+            let Pairs { rs, rz, sg, ez } = it.pairs(r.clone());
+            let Pairs {
+                rs: a_rs,
+                rz: a_rz,
+                sg: a_sg,
+                ez: a_ez,
+            } = a.pairs(r.clone());
             let (rri, rd_sg, gc_r, gc_e) = (
                 &self.res.rri[r.clone()],
                 &res.rd_sg[r.clone()],
@@ -1209,15 +1262,13 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
             }
         }
         let rows = &qp.rows;
-        // Sliced to the stage's rows once, so that the loop indexes without bounds checks.
+        // Sliced to the stage's rows once (see `StageRows`).
         let r = stage_rows(rows, i, self.without_rows);
         if !r.is_empty() {
-            let (weff, gr, gus, ct) = (
-                &self.weff[r.clone()],
-                &bl.g[r.clone()],
-                &rows.gu[r.clone()],
-                &rows.ct[r.clone()],
-            );
+            let weff = &self.weff[r.clone()];
+            let StageRows {
+                g: gr, gu: gus, ct, ..
+            } = StageRows::of(rows, bl, r);
             for k in 0..gr.len() {
                 let w = weff[k];
                 let g = &gr[k];
@@ -1475,18 +1526,14 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 du = u;
                 x = xn;
             }
-            // Every array sliced to the stage's rows once: the row loop then indexes
-            // without bounds checks.
+            // Sliced to the stage's rows once (see `StageRows`).
             let r = stage_rows(rows, i, self.without_rows);
             if r.is_empty() {
                 continue;
             }
-            let (g, ct, gu, elastic) = (
-                &bl.g[r.clone()],
-                &rows.ct[r.clone()],
-                &rows.gu[r.clone()],
-                &rows.elastic[r.clone()],
-            );
+            let StageRows {
+                g, gu, ct, elastic, ..
+            } = StageRows::of(rows, bl, r.clone());
             let (wa, wb, rvv, evv) = (
                 &self.wa[r.clone()],
                 &self.wb[r.clone()],
@@ -1498,12 +1545,12 @@ impl<const NZ: usize, const NX: usize, const NW: usize> Kernel<NZ, NX, NW> {
                 &res.rd_sg[r.clone()],
                 &self.err.rd_sg[r.clone()],
             );
-            let (it_rs, it_rz, it_sg, it_ez) = (
-                &it.rs[r.clone()],
-                &it.rz[r.clone()],
-                &it.sg[r.clone()],
-                &it.ez[r.clone()],
-            );
+            let Pairs {
+                rs: it_rs,
+                rz: it_rz,
+                sg: it_sg,
+                ez: it_ez,
+            } = it.pairs(r.clone());
             let (sg, rs, rz, ez) = (
                 &mut st.sg[r.clone()],
                 &mut st.rs[r.clone()],
@@ -1602,22 +1649,17 @@ fn compute_residuals<const NZ: usize>(
             }
         }
         let u = if i + 1 < n { it.u[i] } else { 0.0 };
-        // Sliced to the stage's rows once, so that the loop indexes without bounds checks.
+        // Sliced to the stage's rows once (see `StageRows`).
         let r = rows.of_stage(i);
         if !r.is_empty() {
-            let (gr, ct, gu, h, elastic) = (
-                &bl.g[r.clone()],
-                &rows.ct[r.clone()],
-                &rows.gu[r.clone()],
-                &rows.h[r.clone()],
-                &rows.elastic[r.clone()],
-            );
-            let (rs, rz, sg, ez) = (
-                &it.rs[r.clone()],
-                &it.rz[r.clone()],
-                &it.sg[r.clone()],
-                &it.ez[r.clone()],
-            );
+            let StageRows {
+                g: gr,
+                gu,
+                ct,
+                h,
+                elastic,
+            } = StageRows::of(rows, bl, r.clone());
+            let Pairs { rs, rz, sg, ez } = it.pairs(r.clone());
             let (rd_sg, rri) = (&mut res.rd_sg[r.clone()], &mut res.rri[r.clone()]);
             for k in 0..gr.len() {
                 let g = &gr[k];
