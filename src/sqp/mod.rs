@@ -243,8 +243,9 @@ const STATIONARY_REDUCTION: f64 = 1e-3;
 /// See [`STATIONARY_REDUCTION`].
 const INTERIOR_STEP: f64 = 0.9;
 
-/// A step that fails at a feasible iterate whose QP predicts a reduction below this
-/// fraction of the merit (the tail of the solve) switches the QPs to full accuracy.
+/// A step that fails at a nearly feasible iterate (less than [`STALL_VIOLATION`] violated)
+/// whose QP predicts a reduction below this fraction of the merit (the tail of the solve)
+/// switches the QPs to full accuracy (see [`Sqp::exact_in_tail`]).
 const TAIL_REDUCTION: f64 = 1e-3;
 
 /// A feasible iterate's penalty weight is lowered to this many times the largest multiplier
@@ -493,19 +494,23 @@ impl<'a> Sqp<'a> {
         if accept {
             self.accept(rho, step)
         } else {
-            if !self.problem.objective.is_epigraph()
-                && self.ev.violation_max <= STALL_VIOLATION
-                && pred < TAIL_REDUCTION * merit0.abs()
-            {
-                // A (nearly) feasible iterate near its optimum whose step fails: from now on
-                // the QPs are solved exactly, so that the steps are the model's (inexact ones
-                // kept failing in the tail of paper-obstacles j1 while the trust region shrank:
-                // 98 SQP iterations, now 45, to the same optimum). Not for the L-infinity
-                // objectives: their nearly linear QPs then pick other points of a plateau,
-                // and of 200 generated scenarios five j4 / j5 plans ended up to 8e-4 worse.
-                self.ws.full_accuracy = true;
-            }
+            self.exact_in_tail(pred, merit0);
             self.reject(step)
+        }
+    }
+
+    /// After a failed step whose QP predicted `pred` of the merit `merit0`: at a nearly
+    /// feasible iterate near its optimum, the QPs from now on are solved exactly, so that the
+    /// steps are the model's. Inexact ones kept failing in the tail of paper-obstacles j1
+    /// while the trust region shrank (98 SQP iterations, now 45, to the same optimum). Not
+    /// for the L-infinity objectives: their nearly linear QPs, solved exactly, pick other
+    /// points of a plateau, and five of 200 generated j4 / j5 plans ended up to 8e-4 worse.
+    fn exact_in_tail(&mut self, pred: f64, merit0: f64) {
+        if !self.problem.objective.is_epigraph()
+            && self.ev.violation_max <= STALL_VIOLATION
+            && pred < TAIL_REDUCTION * merit0.abs()
+        {
+            self.ws.full_accuracy = true;
         }
     }
 
