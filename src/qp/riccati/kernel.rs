@@ -205,9 +205,7 @@ impl<const NZ: usize> Point<NZ> {
         sum1(&mut self.ez, &x.ez, &d.ez, alpha);
         self.t = x.t + alpha * d.t;
     }
-}
 
-impl<const NZ: usize> Point<NZ> {
     /// The pairs of the rows `r`, each array sliced once (see [`StageRows`]).
     #[inline]
     fn pairs(&self, r: Range<usize>) -> Pairs<'_> {
