@@ -3,8 +3,8 @@
 //! again gives the plan recorded before the change (`tests/data/two_unit_baseline.json`,
 //! written at commit 9558d0a by planning each case with the default settings; narrow-curve
 //! re-recorded when its infeasible verdict came one SQP iteration earlier, the L-infinity
-//! cases when QPs without a binding row or bound came to be solved exactly, see the file's
-//! note): the same status, the curvature sequence, the joint angles and the trailer-axle
+//! cases when QPs without a binding row or bound came to be solved exactly and again when
+//! their short steps came to be retried with a second-order correction, see the file's note): the same status, the curvature sequence, the joint angles and the trailer-axle
 //! offsets to 1e-9, and the objective and metrics to 1e-9 relative.
 
 use serde_json::Value;

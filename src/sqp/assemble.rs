@@ -34,6 +34,40 @@ struct ClearanceRow {
     key: u64,
 }
 
+/// The deviation an epigraph row pair bounds by the epigraph variable, as an index into an
+/// [`Evaluation`], so that its value can be read on any iterate.
+#[derive(Debug, Clone, Copy)]
+enum Deviation {
+    /// The tractor axle's lateral offset at sample `i` (its first state).
+    Tractor(usize),
+    /// `trailer_e[i]`.
+    LastAxle(usize),
+    /// `middle_e[k]`.
+    MiddleAxle(usize),
+    /// `points[idx].e`.
+    Point(usize),
+}
+
+impl Deviation {
+    fn of(self, ev: &Evaluation) -> f64 {
+        match self {
+            Deviation::Tractor(i) => ev.states[i][0],
+            Deviation::LastAxle(i) => ev.trailer_e[i],
+            Deviation::MiddleAxle(k) => ev.middle_e[k],
+            Deviation::Point(idx) => ev.points[idx].e,
+        }
+    }
+}
+
+/// The epigraph rows `+-(value + g . dz) - t <= 0` of one deviation in the last QP: the
+/// first row's index (the second follows it), its stage and the deviation.
+#[derive(Debug, Clone, Copy)]
+struct EpigraphRows {
+    row: usize,
+    stage: usize,
+    deviation: Deviation,
+}
+
 /// Buffers reused across SQP iterations.
 #[derive(Default)]
 pub(crate) struct QpWorkspace {
@@ -41,6 +75,7 @@ pub(crate) struct QpWorkspace {
     sol: StageSolution,
     corridor: Vec<CorridorRow>,
     clearance_rows: Vec<ClearanceRow>,
+    epigraph_rows: Vec<EpigraphRows>,
     /// Per point record: bit 0 set when its upper corridor row was in the last QP, bit 1 for
     /// the lower one.
     included: Vec<u8>,
@@ -314,6 +349,7 @@ impl QpWorkspace {
         let act = settings.activation_distance;
         self.corridor.clear();
         self.clearance_rows.clear();
+        self.epigraph_rows.clear();
         self.included.clear();
         self.included.resize(n * np, 0);
         let mut next_clearance = 0;
@@ -325,11 +361,11 @@ impl QpWorkspace {
                     if ey.abs() >= level || trial.is_some_and(|tr| tr.states[i][0].abs() >= level) {
                         let mut g = [0.0; MAX_NZ];
                         g[0] = 1.0;
-                        self.push_epigraph(&g, ey, 0);
+                        self.push_epigraph(&g, ey, 0, st, Deviation::Tractor(i));
                     }
                     let te = ev.trailer_e[i];
                     if te.abs() >= level || trial.is_some_and(|tr| tr.trailer_e[i].abs() >= level) {
-                        self.push_epigraph(&ev.trailer_grad[i], te, 1);
+                        self.push_epigraph(&ev.trailer_grad[i], te, 1, st, Deviation::LastAxle(i));
                     }
                     let mid = evaluator.middle_axles();
                     for k in i * mid..(i + 1) * mid {
@@ -337,7 +373,13 @@ impl QpWorkspace {
                         if e.abs() >= level || trial.is_some_and(|tr| tr.middle_e[k].abs() >= level)
                         {
                             let what = 2 + (k - i * mid) as u64;
-                            self.push_epigraph(&ev.middle_grad[k], e, what);
+                            self.push_epigraph(
+                                &ev.middle_grad[k],
+                                e,
+                                what,
+                                st,
+                                Deviation::MiddleAxle(k),
+                            );
                         }
                     }
                 }
@@ -351,7 +393,8 @@ impl QpWorkspace {
                         let near = e.abs() >= level
                             || trial.is_some_and(|tr| tr.points[idx].e.abs() >= level);
                         if near {
-                            self.push_epigraph(&evaluator.gradients(ev, idx).grad, e, p as u64);
+                            let g = evaluator.gradients(ev, idx).grad;
+                            self.push_epigraph(&g, e, p as u64, st, Deviation::Point(idx));
                         }
                     }
                 }
@@ -461,8 +504,20 @@ impl QpWorkspace {
 
     /// `|value + g . dz| <= t` as two rows; `what` tells the quantity apart from the others
     /// of its stage.
-    fn push_epigraph(&mut self, g: &Gradient, value: f64, what: u64) {
+    fn push_epigraph(
+        &mut self,
+        g: &Gradient,
+        value: f64,
+        what: u64,
+        stage: usize,
+        deviation: Deviation,
+    ) {
         let nz = self.qp.nz;
+        self.epigraph_rows.push(EpigraphRows {
+            row: self.qp.rows.len(),
+            stage,
+            deviation,
+        });
         let mut neg = *g;
         for v in neg.iter_mut() {
             *v = -*v;
@@ -512,14 +567,16 @@ impl QpWorkspace {
             .push_row(&rec.grad[..nz], rec.grad_u, 0.0, -rec.value, true, key);
     }
 
-    /// Second-order correction: shifts the right-hand side of every corridor and clearance row by
-    /// the difference between the trial point's exact constraint value and its linear prediction,
-    /// then solves the same QP again. Returns the status; the model value of the first
-    /// solution stays the reference for the ratio test.
+    /// Second-order correction: shifts the right-hand side of every corridor and clearance
+    /// row, and with `epigraph` of every epigraph row, by the difference between the trial
+    /// point's exact constraint value and its linear prediction, then solves the same QP
+    /// again. Returns the status; the model value of the first solution stays the reference
+    /// for the ratio test.
     pub(crate) fn solve_soc(
         &mut self,
         ev: &Evaluation,
         trial: &Evaluation,
+        epigraph: bool,
         backend: &mut dyn QpBackend,
         deadline: Option<Instant>,
     ) -> QpStatus {
@@ -546,8 +603,106 @@ impl QpWorkspace {
                 self.qp.rows.h[v.row] -= t.value - lin;
             }
         }
+        if epigraph {
+            self.shift_epigraph_rows(ev, trial);
+        }
         let status = self.solve_assembled(backend, deadline);
         self.last_iterations = self.sol.iterations;
         status
+    }
+
+    /// The epigraph part of [`QpWorkspace::solve_soc`].
+    fn shift_epigraph_rows(&mut self, ev: &Evaluation, trial: &Evaluation) {
+        for e in &self.epigraph_rows {
+            let (v0, v1) = (e.deviation.of(ev), e.deviation.of(trial));
+            for (row, sign) in [(e.row, 1.0), (e.row + 1, -1.0)] {
+                // `row_value` holds the row's `- t` as well: the constraint's value at the
+                // trial is its deviation's less the same `t`.
+                let lin = sign * v0 + self.qp.row_value(row, e.stage, &self.sol);
+                let exact = sign * v1 + self.qp.rows.ct[row] * self.sol.t;
+                if (exact - lin).is_finite() {
+                    self.qp.rows.h[row] -= exact - lin;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::qp::RiccatiBackend;
+    use crate::scenario::builtin;
+
+    /// The largest |deviation| on `ev` over the epigraph rows of the last QP.
+    fn largest(ws: &QpWorkspace, ev: &Evaluation) -> f64 {
+        let deviations = ws.epigraph_rows.iter().map(|e| e.deviation.of(ev).abs());
+        deviations.fold(0.0, f64::max)
+    }
+
+    /// The curvatures of the step in `ws`'s last solution from `kappas`, evaluated.
+    fn evaluated_step(
+        ws: &QpWorkspace,
+        problem: &Problem,
+        evaluator: &Evaluator<'_>,
+        kappas: &[f64],
+    ) -> Evaluation {
+        let mut k = Vec::new();
+        ws.trial_kappas(problem, kappas, &mut k);
+        let mut ev = Evaluation::default();
+        evaluator.evaluate(&k, false, &mut ev);
+        ev
+    }
+
+    /// The correction of the epigraph rows makes the QP's epigraph variable predict the
+    /// largest deviation of the corrected step, where the first QP's linear model misses the
+    /// largest deviation of its own step: on paper-uturn j4, from the balanced least-squares
+    /// optimum the SQP starts these objectives from, with trust radii of the size its j4
+    /// iterations take. The first model's miss is of second order in the step; the corrected
+    /// one's of higher order, so the fraction it leaves shrinks with the step.
+    #[test]
+    fn epigraph_correction_predicts_the_corrected_maximum() {
+        let mut problem = builtin("paper-uturn").unwrap().problem().unwrap();
+        problem.objective = Objective::WeightedCentering;
+        problem.k = 0.5;
+        let settings = Settings::default();
+        let mut backend = RiccatiBackend::default();
+        let start = crate::sqp::solve(&problem, &settings, &mut backend);
+        problem.objective = Objective::MaxAxleDeviation;
+        let evaluator = Evaluator::new(&problem);
+        let mut ev = Evaluation::default();
+        evaluator.evaluate(&start.kappas, true, &mut ev);
+        let mut fractions = Vec::new();
+        for delta in [0.01, 0.005, 0.0025] {
+            let mut ws = QpWorkspace::new();
+            let (status, _) = ws.solve(
+                &problem,
+                &evaluator,
+                &ev,
+                None,
+                delta,
+                settings.penalty,
+                &settings,
+                &mut backend,
+                None,
+            );
+            assert!(status.is_usable());
+            let trial = evaluated_step(&ws, &problem, &evaluator, &start.kappas);
+            let miss = (largest(&ws, &trial) - ws.sol.t).abs();
+            assert!(ws
+                .solve_soc(&ev, &trial, true, &mut backend, None)
+                .is_usable());
+            let corrected = evaluated_step(&ws, &problem, &evaluator, &start.kappas);
+            let corrected_miss = (largest(&ws, &corrected) - ws.sol.t).abs();
+            println!(
+                "trust {delta}: the step misses the maximum by {miss:e} m, the corrected one by {corrected_miss:e} m"
+            );
+            assert!(miss > 1e-3, "the step is too short to test: {miss:e} m");
+            fractions.push(corrected_miss / miss);
+        }
+        assert!(
+            fractions.windows(2).all(|w| w[1] < w[0]) && fractions[2] < 0.2,
+            "fractions of the miss left by the correction, trust 0.01 / 0.005 / 0.0025: {fractions:?}"
+        );
     }
 }

@@ -248,6 +248,13 @@ const INTERIOR_STEP: f64 = 0.9;
 /// switches the QPs to full accuracy (see [`Sqp::exact_in_tail`]).
 const TAIL_REDUCTION: f64 = 1e-3;
 
+/// A step of an L-infinity objective (j4, j5) from a feasible iterate whose reduction ratio is
+/// below this (one that would shrink the trust region) is tried again with a second-order
+/// correction of its epigraph rows. The maximum is taken over many nearly equal deviations,
+/// and after a step the largest is one whose curvature the linear model missed: corrected,
+/// paper-uturn j4 / j5 take half the SQP iterations (docs/PERFORMANCE.md).
+const EPIGRAPH_SOC_RATIO: f64 = 0.25;
+
 /// A feasible iterate's penalty weight is lowered to this many times the largest multiplier
 /// when it is more than this many times its target (see [`Sqp::settle_penalty`]).
 const PENALTY_OVER_MULTIPLIER: f64 = 4.0;
@@ -640,9 +647,15 @@ impl<'a> Sqp<'a> {
             }
         };
         let rho = ratio(&self.trial, self.mu);
+        // A step that adds violation is spoiled by the corridor's curvature, and only its
+        // rows are corrected; one from a feasible iterate that stays as feasible but falls
+        // short of an L-infinity objective's prediction is corrected in its epigraph rows.
+        let violating = self.trial.violation_sum > self.ev.violation_sum;
+        let epigraph = self.problem.objective.is_epigraph()
+            && self.ev.violation_max <= settings.tol_violation
+            && !violating;
         let spoiled = self.trial.valid
-            && rho < settings.eta_accept
-            && self.trial.violation_sum > self.ev.violation_sum;
+            && ((rho < settings.eta_accept && violating) || (epigraph && rho < EPIGRAPH_SOC_RATIO));
         if !spoiled || self.past_deadline() {
             return rho;
         }
@@ -651,7 +664,7 @@ impl<'a> Sqp<'a> {
         }
         let st = self
             .ws
-            .solve_soc(&self.ev, &self.trial, backend, self.qp_deadline());
+            .solve_soc(&self.ev, &self.trial, epigraph, backend, self.qp_deadline());
         self.qp_iterations += u64::from(self.ws.last_qp_iterations());
         if !st.is_usable() {
             return rho;
@@ -662,7 +675,8 @@ impl<'a> Sqp<'a> {
         self.evaluate(Which::Correction, &soc_kappas);
         self.soc.kappas = soc_kappas;
         let r = ratio(&self.soc, self.mu);
-        if self.soc.valid && r >= settings.eta_accept {
+        // An accepted step is replaced only by a better correction.
+        if self.soc.valid && r >= settings.eta_accept && r > rho {
             std::mem::swap(&mut self.trial, &mut self.soc);
             return r;
         }
