@@ -68,6 +68,24 @@ struct EpigraphRows {
     deviation: Deviation,
 }
 
+/// Which rows a second-order correction shifts ([`QpWorkspace::solve_soc`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Correction {
+    /// The corridor and clearance rows.
+    Constraints,
+    /// Those and the epigraph rows.
+    WithEpigraph,
+}
+
+/// Shifts row `row` (of stage `stage`) of `qp` so that, at the solution `sol`, its linear
+/// prediction from the constraint value `c0` becomes the exact value `exact` at the trial.
+fn shift_row(qp: &mut StageQp, sol: &StageSolution, row: usize, stage: usize, c0: f64, exact: f64) {
+    let lin = c0 + qp.row_value(row, stage, sol);
+    if (exact - lin).is_finite() {
+        qp.rows.h[row] -= exact - lin;
+    }
+}
+
 /// Buffers reused across SQP iterations.
 #[derive(Default)]
 pub(crate) struct QpWorkspace {
@@ -568,15 +586,15 @@ impl QpWorkspace {
     }
 
     /// Second-order correction: shifts the right-hand side of every corridor and clearance
-    /// row, and with `epigraph` of every epigraph row, by the difference between the trial
-    /// point's exact constraint value and its linear prediction, then solves the same QP
-    /// again. Returns the status; the model value of the first solution stays the reference
+    /// row, and with [`Correction::WithEpigraph`] of every epigraph row, by the difference
+    /// between the trial point's exact constraint value and its linear prediction, then
+    /// solves the same QP again. Returns the status; the model value of the first solution stays the reference
     /// for the ratio test.
     pub(crate) fn solve_soc(
         &mut self,
         ev: &Evaluation,
         trial: &Evaluation,
-        epigraph: bool,
+        correction: Correction,
         backend: &mut dyn QpBackend,
         deadline: Option<Instant>,
     ) -> QpStatus {
@@ -588,22 +606,17 @@ impl QpWorkspace {
             } else {
                 (r.lower - r.e, t.lower - t.e)
             };
-            let lin = c0 + self.qp.row_value(c.row, c.stage, &self.sol);
-            if (c1 - lin).is_finite() {
-                self.qp.rows.h[c.row] -= c1 - lin;
-            }
+            shift_row(&mut self.qp, &self.sol, c.row, c.stage, c0, c1);
         }
         for v in &self.clearance_rows {
             // A record the trial does not have (out of reach there) keeps its row as it was.
             let Some(t) = find_clearance(&trial.clearances, v.stage, v.key) else {
                 continue;
             };
-            let lin = ev.clearances[v.record].value + self.qp.row_value(v.row, v.stage, &self.sol);
-            if (t.value - lin).is_finite() {
-                self.qp.rows.h[v.row] -= t.value - lin;
-            }
+            let c0 = ev.clearances[v.record].value;
+            shift_row(&mut self.qp, &self.sol, v.row, v.stage, c0, t.value);
         }
-        if epigraph {
+        if correction == Correction::WithEpigraph {
             self.shift_epigraph_rows(ev, trial);
         }
         let status = self.solve_assembled(backend, deadline);
@@ -618,11 +631,8 @@ impl QpWorkspace {
             for (row, sign) in [(e.row, 1.0), (e.row + 1, -1.0)] {
                 // `row_value` holds the row's `- t` as well: the constraint's value at the
                 // trial is its deviation's less the same `t`.
-                let lin = sign * v0 + self.qp.row_value(row, e.stage, &self.sol);
                 let exact = sign * v1 + self.qp.rows.ct[row] * self.sol.t;
-                if (exact - lin).is_finite() {
-                    self.qp.rows.h[row] -= exact - lin;
-                }
+                shift_row(&mut self.qp, &self.sol, row, e.stage, sign * v0, exact);
             }
         }
     }
@@ -690,7 +700,7 @@ mod tests {
             let trial = evaluated_step(&ws, &problem, &evaluator, &start.kappas);
             let miss = (largest(&ws, &trial) - ws.sol.t).abs();
             assert!(ws
-                .solve_soc(&ev, &trial, true, &mut backend, None)
+                .solve_soc(&ev, &trial, Correction::WithEpigraph, &mut backend, None)
                 .is_usable());
             let corrected = evaluated_step(&ws, &problem, &evaluator, &start.kappas);
             let corrected_miss = (largest(&ws, &corrected) - ws.sol.t).abs();

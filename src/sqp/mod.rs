@@ -21,7 +21,7 @@ pub use start::{initial_guess, tracking_guess};
 
 use crate::ocp::{Evaluation, Evaluator, Problem};
 use crate::qp::{QpBackend, QpStatus};
-use assemble::QpWorkspace;
+use assemble::{Correction, QpWorkspace};
 use std::time::Instant;
 
 /// The QP subproblem of one SQP iteration, assembled around an evaluated iterate exactly as
@@ -647,24 +647,22 @@ impl<'a> Sqp<'a> {
             }
         };
         let rho = ratio(&self.trial, self.mu);
-        // A step that adds violation is spoiled by the corridor's curvature, and only its
-        // rows are corrected; one from a feasible iterate that stays as feasible but falls
-        // short of an L-infinity objective's prediction is corrected in its epigraph rows.
-        let violating = self.trial.violation_sum > self.ev.violation_sum;
-        let epigraph = self.problem.objective.is_epigraph()
-            && self.ev.violation_max <= settings.tol_violation
-            && !violating;
-        let spoiled = self.trial.valid
-            && ((rho < settings.eta_accept && violating) || (epigraph && rho < EPIGRAPH_SOC_RATIO));
-        if !spoiled || self.past_deadline() {
+        let Some(correction) = self.correction_for(rho) else {
+            return rho;
+        };
+        if self.past_deadline() {
             return rho;
         }
         for idx in self.ws.corridor_points() {
             self.evaluator.refine(&mut self.trial, idx);
         }
-        let st = self
-            .ws
-            .solve_soc(&self.ev, &self.trial, epigraph, backend, self.qp_deadline());
+        let st = self.ws.solve_soc(
+            &self.ev,
+            &self.trial,
+            correction,
+            backend,
+            self.qp_deadline(),
+        );
         self.qp_iterations += u64::from(self.ws.last_qp_iterations());
         if !st.is_usable() {
             return rho;
@@ -681,6 +679,28 @@ impl<'a> Sqp<'a> {
             return r;
         }
         rho
+    }
+
+    /// The second-order correction the trial step with ratio `rho` gets, if any. A step that
+    /// adds violation is spoiled by the corridor's curvature, and only the constraint rows are
+    /// corrected; one from a feasible iterate that stays as feasible but falls short of an
+    /// L-infinity objective's prediction is corrected in its epigraph rows too.
+    fn correction_for(&self, rho: f64) -> Option<Correction> {
+        let settings = self.settings;
+        if !self.trial.valid {
+            return None;
+        }
+        let violating = self.trial.violation_sum > self.ev.violation_sum;
+        let epigraph = self.problem.objective.is_epigraph()
+            && self.ev.violation_max <= settings.tol_violation
+            && !violating;
+        if epigraph && rho < EPIGRAPH_SOC_RATIO {
+            Some(Correction::WithEpigraph)
+        } else if violating && rho < settings.eta_accept {
+            Some(Correction::Constraints)
+        } else {
+            None
+        }
     }
 
     fn accept(&mut self, rho: f64, step: f64) -> Next {
